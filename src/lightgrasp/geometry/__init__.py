@@ -1,0 +1,55 @@
+"""Pure numpy geometry: rotations, homogeneous transforms, UR poses, pinhole camera.
+
+Composition convention: ``a2c = a2b @ b2c`` where ``a2b`` maps coordinates expressed
+in frame b into frame a (``P_a = a2b @ P_b``).
+"""
+
+from lightgrasp.geometry.camera import (
+    CameraIntrinsics,
+    deproject,
+    deproject_pixels,
+    project,
+    read_depth,
+    valid_depth_mask,
+)
+from lightgrasp.geometry.rotations import (
+    matrix_from_rpy,
+    matrix_to_rotvec,
+    rot_x,
+    rot_y,
+    rot_z,
+    rotvec_to_matrix,
+    rpy_from_matrix,
+)
+from lightgrasp.geometry.transforms import (
+    check_transform,
+    invert,
+    make_transform,
+    matrix_to_pose,
+    pose_to_matrix,
+    transform_points,
+    translation,
+)
+
+__all__ = [
+    "CameraIntrinsics",
+    "check_transform",
+    "deproject",
+    "deproject_pixels",
+    "invert",
+    "make_transform",
+    "matrix_from_rpy",
+    "matrix_to_pose",
+    "matrix_to_rotvec",
+    "pose_to_matrix",
+    "project",
+    "read_depth",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "rotvec_to_matrix",
+    "rpy_from_matrix",
+    "transform_points",
+    "translation",
+    "valid_depth_mask",
+]
