@@ -1,0 +1,5 @@
+import sys
+
+from lightgrasp.cli.main import main
+
+sys.exit(main())
