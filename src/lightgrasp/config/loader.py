@@ -75,16 +75,16 @@ class ConfigReader:
     ) -> float:
         return self._check_number(name, self.raw(name, default), lo, hi)
 
-    def integer(self, name: str, default: Any = ..., *, lo: int | None = None,
-                hi: int | None = None) -> int:
+    def integer(
+        self, name: str, default: Any = ..., *, lo: int | None = None, hi: int | None = None
+    ) -> int:
         v = self.raw(name, default)
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.error(name, f"expected an integer, got {v!r}")
         self._check_range(name, v, lo, hi)
         return int(v)
 
-    def string(self, name: str, default: Any = ..., *,
-               choices: Sequence[str] | None = None) -> str:
+    def string(self, name: str, default: Any = ..., *, choices: Sequence[str] | None = None) -> str:
         v = self.raw(name, default)
         if not isinstance(v, str):
             raise self.error(name, f"expected a string, got {v!r}")
@@ -114,8 +114,9 @@ class ConfigReader:
             raise self.error(name, f"expected {length} values, got {len(v)}")
         return tuple(self._check_number(f"{name}[{i}]", x, lo, hi) for i, x in enumerate(v))
 
-    def interval(self, name: str, default: Any = ..., *, lo: float | None = None,
-                 hi: float | None = None) -> tuple[float, float]:
+    def interval(
+        self, name: str, default: Any = ..., *, lo: float | None = None, hi: float | None = None
+    ) -> tuple[float, float]:
         a, b = self.numbers(name, default, length=2, lo=lo, hi=hi)
         if a > b:
             raise self.error(name, f"interval must be [min, max] with min <= max, got [{a}, {b}]")

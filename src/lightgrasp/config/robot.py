@@ -101,8 +101,11 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
 
 
 def _xyz(r: ConfigReader, lo: float = -5.0, hi: float = 5.0) -> tuple[float, float, float]:
-    return (r.number("x", lo=lo, hi=hi), r.number("y", 0.0, lo=lo, hi=hi),
-            r.number("z", lo=lo, hi=hi))
+    return (
+        r.number("x", lo=lo, hi=hi),
+        r.number("y", 0.0, lo=lo, hi=hi),
+        r.number("z", lo=lo, hi=hi),
+    )
 
 
 def robot_config_from_dict(data: dict[str, Any], *, source: str = "robot config") -> RobotConfig:
@@ -147,8 +150,11 @@ def robot_config_from_dict(data: dict[str, Any], *, source: str = "robot config"
     pitch = math.radians(t2c.number("pitch_deg", lo=-90.0, hi=90.0))
     t2c.done()
     f2t = f.section("flange2tcp")
-    f2t_xyz = (f2t.number("x", 0.0, lo=-1.0, hi=1.0), f2t.number("y", 0.0, lo=-1.0, hi=1.0),
-               f2t.number("z", lo=0.0, hi=1.0))
+    f2t_xyz = (
+        f2t.number("x", 0.0, lo=-1.0, hi=1.0),
+        f2t.number("y", 0.0, lo=-1.0, hi=1.0),
+        f2t.number("z", lo=0.0, hi=1.0),
+    )
     f2t.done()
     f.done()
     frames = FramesConfig(m2a_xyz, m2a_yaw, t2c_xyz, pitch, f2t_xyz)

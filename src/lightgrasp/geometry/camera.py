@@ -56,9 +56,7 @@ def deproject(u: float, v: float, depth: float, intrinsics: CameraIntrinsics) ->
     return np.array([(u - k.cx) * depth / k.fx, (v - k.cy) * depth / k.fy, float(depth)])
 
 
-def deproject_pixels(
-    uv: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrinsics
-) -> np.ndarray:
+def deproject_pixels(uv: np.ndarray, depth: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarray:
     """Vectorised :func:`deproject`: uv (N, 2) and depth (N,) -> P_cam (N, 3).
 
     Invalid depths are not checked here; filter them first.

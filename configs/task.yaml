@@ -1,0 +1,26 @@
+# The pick-and-pack task (paper section 2.4-2.5). Metres, degrees where the key says so.
+# Loaded by lightgrasp.config.load_task_config; unknown keys are errors.
+perception:
+  camera_side: left             # primary sensor; the right one is the fallback
+  detector_confidence: 0.7      # paper: YOLO11n threshold
+  segmenter_confidence: 0.6     # paper: FastSAM threshold
+  posture_method: depth         # depth (ours) | paper (centroid-enhanced point distance)
+  min_mask_pixels: 150          # smaller masks count as "not detected"
+alignment:
+  # After the far detection the base moves so that the item sits this far in front of
+  # the arm base (x) and this far to its side (y): the paper's "designed distance".
+  designed_x_m: 0.60
+  designed_y_m: 0.0
+  # Near view: the camera is placed on the line of sight, this far from the item, with
+  # the tool level and pointing at the shelf (paper: camera pitched 25 deg).
+  near_view_distance_m: 0.38
+  max_alignment_error_m: 0.05   # far vs near estimate disagreeing more than this -> re-detect
+motion:
+  pregrasp_distance_m: 0.10     # back-off along the approach before / after the grasp
+  lift_height_m: 0.04           # lift off the board before retreating
+  place_clearance_m: 0.008      # release this far above the table top
+  grip_force_n: 20.0            # paper: 20 N
+  settle_s: 0.3
+retries:
+  detection_attempts: 2         # fallback 2: re-position and retry
+  value_retries: 1              # fallback 4: one automated retry, then critical_error

@@ -1,0 +1,442 @@
+"""The mobile pick-and-place task as an explicit state machine (paper sections 2.3-2.5).
+
+One call of :meth:`PickAndPlace.run_item` is one attempt: detect from the start pose
+(~1.5 m), align the base to the designed distance, detect again, plan a width-aware
+grasp, approach, grasp, lift, carry to the table, place in the next free slot and
+return. Every state change, detection and motion command is logged; every arm command
+passes the :class:`~lightgrasp.task.gate.GatedArm`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from lightgrasp.config.robot import RobotConfig
+from lightgrasp.config.task import TaskConfig
+from lightgrasp.errors import DepthError, InputError, NoGraspError, PerceptionError
+from lightgrasp.geometry import (
+    deproject_pixels,
+    invert,
+    make_transform,
+    matrix_to_pose,
+    transform_points,
+    valid_depth_mask,
+)
+from lightgrasp.hardware.protocols import (
+    BasePose,
+    Camera,
+    CameraUnavailableError,
+    Frame,
+    Gripper,
+    MobileBase,
+)
+from lightgrasp.kinematics import (
+    ArmModel,
+    NoSolutionError,
+    OutOfEnvelopeError,
+    check_envelope,
+    inverse,
+    mobile2arm_base,
+    mobile2world,
+)
+from lightgrasp.perception import Grasp, plan_grasp
+from lightgrasp.task.events import EventLog
+from lightgrasp.task.gate import GatedArm
+from lightgrasp.task.outcomes import Outcome, State, TaskFault, UnsafeCommandError
+from lightgrasp.task.perceivers import ItemObservation, Perceiver
+from lightgrasp.task.site import Site
+
+
+@dataclass
+class Detection:
+    """One detection: the frame, what was seen and where (arm base and world)."""
+
+    frame: Frame
+    observation: ItemObservation
+    cam2base: np.ndarray
+    P_base: np.ndarray  # item centre (median of its 3D points), arm base frame
+    P_world: np.ndarray
+    time_s: float  # frame in hand -> observation + 3D position
+
+
+@dataclass
+class AttemptResult:
+    """What the task believes happened (the benchmark checks the world separately)."""
+
+    item: str
+    outcome: Outcome
+    reason: str = ""
+    exec_time_s: float | None = None  # image captured -> grasp pose generated
+    perception_times_s: list[float] = field(default_factory=list)
+    grasp: Grasp | None = None
+    camera_side: str = ""
+    near: Detection | None = None
+    states: list[str] = field(default_factory=list)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def upright_tool_rotation(approach: np.ndarray) -> np.ndarray:
+    """Tool z along the horizontal ``approach``, tool y up, tool x = y x z."""
+    z = np.asarray(approach, float).copy()
+    z[2] = 0.0
+    z /= np.linalg.norm(z)
+    y = np.array([0.0, 0.0, 1.0])
+    x = np.cross(y, z)
+    return np.column_stack([x, y, z])
+
+
+class PickAndPlace:
+    """Drives an arm, gripper, mobile base and camera through one pick per call."""
+
+    def __init__(
+        self,
+        *,
+        arm: GatedArm,
+        gripper: Gripper,
+        base: MobileBase,
+        camera: Camera,
+        perceiver: Perceiver,
+        robot_cfg: RobotConfig,
+        arm_model: ArmModel,
+        task_cfg: TaskConfig,
+        site: Site,
+        log: EventLog,
+    ) -> None:
+        self.arm = arm
+        self.gripper = gripper
+        self.base = base
+        self.camera = camera
+        self.perceiver = perceiver
+        self.robot = robot_cfg
+        self.model = arm_model
+        self.cfg = task_cfg
+        self.site = site
+        self.log = log
+        self.next_slot = 0
+        self.halted: Outcome | None = None
+        self._mobile2arm = mobile2arm_base(robot_cfg)
+
+    # ------------------------------------------------------------------ helpers
+    def _enter(self, result: AttemptResult, state: State, **fields: Any) -> None:
+        result.states.append(state.value)
+        self.log.add("state", state=state.value, item=result.item, **fields)
+
+    def _arm2world(self) -> np.ndarray:
+        return mobile2world(self.base.pose()) @ self._mobile2arm
+
+    def _capture(self, result: AttemptResult) -> Frame:
+        """Left sensor first, then the right one; neither -> camera_fault (halt)."""
+        primary = self.cfg.perception.camera_side
+        sides = [primary, "right" if primary == "left" else "left"]
+        for side in sides:
+            if not self.camera.available(side):  # type: ignore[arg-type]
+                self.log.add("camera", side=side, available=False)
+                continue
+            try:
+                frame = self.camera.capture(side)  # type: ignore[arg-type]
+            except CameraUnavailableError as exc:
+                self.log.add("camera", side=side, available=False, error=str(exc))
+                continue
+            if side != primary:
+                self.log.add("fallback", what="camera", used=side)
+            result.camera_side = side
+            return frame
+        raise TaskFault(Outcome.CAMERA_FAULT, "no camera sensor available: maintenance required")
+
+    def _detect(self, result: AttemptResult, item: str) -> Detection:
+        frame = self._capture(result)
+        t0 = time.perf_counter()
+        obs = self.perceiver.observe(frame, item)
+        cam2base = self.arm.flange_pose() @ frame.cam2flange
+        ys, xs = np.nonzero(obs.mask)
+        z = frame.depth[ys, xs].astype(float)
+        lo, hi = self.robot.camera.depth_range_m
+        ok = valid_depth_mask(z, min_depth=lo, max_depth=hi)
+        if ok.sum() < 20:
+            raise DepthError(f"{item}: only {int(ok.sum())} valid depth pixels in its mask")
+        uv = np.column_stack([xs[ok], ys[ok]])
+        P_cam = deproject_pixels(uv, z[ok], frame.intrinsics)
+        P_base = np.median(transform_points(cam2base, P_cam), axis=0)
+        P_world = transform_points(self._arm2world(), P_base)
+        dt = time.perf_counter() - t0
+        self.log.add(
+            "detection",
+            item=item,
+            side=frame.side,
+            pixels=int(obs.mask.sum()),
+            confidence=obs.confidence,
+            P_base=P_base,
+            P_world=P_world,
+            time_s=dt,
+        )
+        return Detection(frame, obs, cam2base, P_base, P_world, dt)
+
+    def _move_j(self, q: np.ndarray) -> None:
+        s = self.robot.speeds
+        self._check_motion(self.arm.move_j(q, speed=s.joint_rad_s, acceleration=s.joint_acc_rad_s2))
+
+    def _move_l_tcp(self, tcp2base: np.ndarray) -> None:
+        s = self.robot.speeds
+        self._check_motion(
+            self.arm.move_l_tcp(tcp2base, speed=s.linear_m_s, acceleration=s.linear_acc_m_s2)
+        )
+
+    def _check_motion(self, res: Any) -> None:
+        if res.completed:
+            return
+        if res.reason in ("contact", "protective_stop"):
+            raise TaskFault(Outcome.EMERGENCY_STOP, f"arm stopped: {res.reason}")
+        if res.reason == "no_ik":
+            raise TaskFault(Outcome.UNREACHABLE, "no possible solutions along the path")
+        raise TaskFault(Outcome.CRITICAL_ERROR, f"motion did not complete: {res.reason}")
+
+    def _ik(self, tcp2base: np.ndarray, q_near: np.ndarray) -> np.ndarray:
+        flange2base = tcp2base @ invert(self.arm_tcp_offset)
+        try:
+            q = inverse(flange2base, q_near, self.model)
+        except NoSolutionError as exc:
+            raise TaskFault(Outcome.UNREACHABLE, f"no possible solutions: {exc}") from exc
+        jump = float(np.max(np.abs(q - q_near)))
+        if jump > self.robot.arm.max_joint_jump:
+            raise DepthError(
+                f"joint solution {np.degrees(jump):.0f} deg away from q_near "
+                f"(limit {np.degrees(self.robot.arm.max_joint_jump):.0f} deg)"
+            )
+        return q
+
+    @property
+    def arm_tcp_offset(self) -> np.ndarray:
+        from lightgrasp.kinematics import flange2tcp
+
+        return flange2tcp(self.robot)
+
+    def _base_goal_for(self, P_world: np.ndarray, yaw: float, dx: float, dy: float) -> BasePose:
+        """Base pose with heading ``yaw`` that puts ``P_world`` at (dx, dy) in the arm frame."""
+        offset = transform_points(self._mobile2arm, np.array([dx, dy, 0.0]))
+        c, s = np.cos(yaw), np.sin(yaw)
+        bx = P_world[0] - (c * offset[0] - s * offset[1])
+        by = P_world[1] - (s * offset[0] + c * offset[1])
+        return BasePose(float(bx), float(by), float(yaw))
+
+    def _move_base(self, goal: BasePose) -> None:
+        if self.arm.halted is not None:
+            raise TaskFault(Outcome.CRITICAL_ERROR, "halted: the base may not move")
+        self.log.add("base", command="move_to", goal=[goal.x, goal.y, goal.yaw])
+        res = self.base.move_to(goal)
+        if not res.completed:
+            raise TaskFault(Outcome.EMERGENCY_STOP, f"base stopped: {res.reason}")
+
+    def near_view_tcp(self, P_base: np.ndarray) -> np.ndarray:
+        """TCP pose that puts the left camera on the line of sight to ``P_base``."""
+        R_tool = upright_tool_rotation(np.array([1.0, 0.0, 0.0]))
+        from lightgrasp.kinematics import tool2camera
+
+        tool2cam = tool2camera(self.robot, "left")
+        optical = R_tool @ tool2cam[:3, :3] @ np.array([0.0, 0.0, 1.0])
+        cam_pos = P_base - self.cfg.alignment.near_view_distance_m * optical
+        flange_pos = cam_pos - R_tool @ tool2cam[:3, 3]
+        flange2base = make_transform(R_tool, flange_pos)
+        return flange2base @ self.arm_tcp_offset
+
+    # ---------------------------------------------------------------- the attempt
+    def run_item(self, item: str) -> AttemptResult:
+        result = AttemptResult(item=item, outcome=Outcome.DELIVERED)
+        if self.halted is not None:
+            result.outcome = self.halted
+            result.reason = "robot halted earlier in this run: no further motion"
+            return result
+        try:
+            self._run(item, result)
+        except TaskFault as fault:
+            result.outcome, result.reason = fault.outcome, fault.reason
+        except (DepthError, InputError) as exc:
+            result.outcome, result.reason = Outcome.CRITICAL_ERROR, f"value out of range: {exc}"
+        except UnsafeCommandError as exc:
+            result.outcome, result.reason = Outcome.UNREACHABLE, f"no possible solutions: {exc}"
+        self.log.add("outcome", item=item, outcome=result.outcome.value, reason=result.reason)
+        if result.outcome.halts:
+            self.halted = result.outcome
+            if self.arm.halted is None:
+                self.arm.halt(result.outcome.value)
+            self._enter(result, State.FAULT, outcome=result.outcome.value)
+        elif result.outcome is not Outcome.DELIVERED:
+            self._recover(result)
+        return result
+
+    def _recover(self, result: AttemptResult) -> None:
+        """After a non-halting failure: let go, back off, go back to the start pose."""
+        try:
+            self.gripper.open()
+            self._enter(result, State.RETURN, recovering=True)
+            tcp = self.arm.tcp_pose()
+            up = tcp.copy()
+            up[2, 3] = min(up[2, 3] + 0.05, self.robot.envelope.z[1])
+            back = up.copy()
+            back[:3, 3] -= 0.10 * tcp[:3, 2] * np.array([1.0, 1.0, 0.0])
+            for target in (up, back):
+                try:
+                    check_envelope(target[:3, 3], self.robot.envelope)
+                except OutOfEnvelopeError:
+                    continue
+                self._move_l_tcp(target)
+            self._move_j(self.site.observe_q_array)
+            self._move_base(self.site.start)
+        except (TaskFault, UnsafeCommandError) as exc:
+            self.log.add("recover_failed", reason=str(exc))
+
+    def _run(self, item: str, result: AttemptResult) -> None:
+        a, m = self.cfg.alignment, self.cfg.motion
+        # -- detect far, from the start pose ---------------------------------------
+        self._enter(result, State.DETECT_FAR)
+        far = self._detect_with_retries(result, item, near=False)
+        result.perception_times_s.append(far.time_s)
+        # -- align the base to the designed distance ----------------------------------
+        self._enter(result, State.ALIGN_BASE)
+        goal = self._base_goal_for(far.P_world, self.site.shelf_yaw, a.designed_x_m, a.designed_y_m)
+        self._move_base(goal)
+        P_expected = transform_points(invert(self._arm2world()), far.P_world)
+        self._move_j(self._ik(self.near_view_tcp(P_expected), self.arm.joint_positions()))
+        # -- detect near and plan the grasp ------------------------------------------
+        self._enter(result, State.DETECT_NEAR)
+        near = self._detect_with_retries(result, item, near=True)
+        result.near = near
+        self._enter(result, State.PLAN_GRASP)
+        t0 = time.perf_counter()
+        grasp = self._plan(near)
+        result.exec_time_s = (time.perf_counter() - t0) + near.time_s
+        result.perception_times_s.append(result.exec_time_s)
+        result.grasp = grasp
+        self.log.add(
+            "grasp",
+            item=item,
+            strategy=grasp.strategy,
+            posture=grasp.posture,
+            command=grasp.command,
+            width_m=grasp.object_width_m,
+            opening_m=grasp.opening_width_m,
+            exec_time_s=result.exec_time_s,
+        )
+        for name, pose in (("grasp", grasp.tcp2base), ("pre-grasp", grasp.pregrasp_tcp2base)):
+            try:
+                check_envelope(pose[:3, 3], self.robot.envelope)
+            except OutOfEnvelopeError as exc:
+                raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
+        q_pre = self._ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
+        self._ik(grasp.tcp2base, q_pre)  # reachable before anything moves
+        # -- approach and grasp -------------------------------------------------------
+        self._enter(result, State.APPROACH)
+        self.gripper.open(width_mm=grasp.opening_width_m * 1000.0)
+        self._move_j(q_pre)
+        self._move_l_tcp(grasp.tcp2base)
+        self._enter(result, State.GRASP)
+        grip = self.gripper.close(force_n=m.grip_force_n)
+        self.log.add(
+            "gripper", command="close", object_detected=grip.object_detected, width_mm=grip.width_mm
+        )
+        if not grip.object_detected:
+            raise TaskFault(Outcome.GRASP_FAILED, "gripper closed without an object")
+        # -- lift and retreat ---------------------------------------------------------------
+        self._enter(result, State.LIFT)
+        lift = grasp.tcp2base.copy()
+        lift[2, 3] += m.lift_height_m
+        self._move_l_tcp(lift)
+        retreat = lift.copy()
+        retreat[:3, 3] -= m.pregrasp_distance_m * grasp.approach
+        if grasp.approach[2] < -0.5:  # from above: the retreat is straight up
+            retreat = lift.copy()
+            retreat[2, 3] += m.pregrasp_distance_m
+        self._move_l_tcp(retreat)
+        carry = retreat.copy()
+        carry[0, 3] = max(self.robot.envelope.x[0] + 0.02, carry[0, 3] - 0.10)
+        self._move_l_tcp(carry)
+        self._require_object("lift")
+        # -- carry to the table -----------------------------------------------------------
+        self._enter(result, State.CARRY)
+        h_grasp = float(self._tcp_world(grasp.tcp2base)[2] - self.site.board_top_z)
+        slot = self.site.delivery_slots[self.next_slot % len(self.site.delivery_slots)]
+        P_slot = np.array([slot[0], slot[1], self.site.table_top_z])
+        place_goal = self._base_goal_for(P_slot, self.site.table_yaw, a.designed_x_m, 0.0)
+        self._move_base(place_goal)
+        self._require_object("carry")
+        # -- place --------------------------------------------------------------------------
+        self._enter(result, State.PLACE, slot=self.next_slot)
+        P_slot_base = transform_points(invert(self._arm2world()), P_slot)
+        place = carry.copy()
+        place[:3, 3] = P_slot_base + np.array([0.0, 0.0, h_grasp + m.place_clearance_m])
+        above = place.copy()
+        above[2, 3] += m.pregrasp_distance_m * 0.6
+        self._move_l_tcp(above)
+        self._move_l_tcp(place)
+        self.gripper.open(
+            width_mm=min(grasp.opening_width_m * 1000.0 + 10.0, self.robot.gripper.stroke_mm[1])
+        )
+        self.next_slot += 1
+        # -- return ---------------------------------------------------------------------------
+        self._enter(result, State.RETURN)
+        back = place.copy()
+        if grasp.approach[2] < -0.5:
+            back[2, 3] += m.pregrasp_distance_m
+        else:
+            back[:3, 3] -= m.pregrasp_distance_m * grasp.approach
+            back[2, 3] += 0.02
+        self._move_l_tcp(back)
+        self._move_j(self.site.observe_q_array)
+        self._move_base(self.site.start)
+        self._enter(result, State.DONE)
+
+    def _tcp_world(self, tcp2base: np.ndarray) -> np.ndarray:
+        return transform_points(self._arm2world(), tcp2base[:3, 3])
+
+    def _require_object(self, when: str) -> None:
+        if not self.gripper.object_detected():
+            raise TaskFault(Outcome.GRASP_FAILED, f"grasp lost during {when}")
+
+    def _plan(self, near: Detection) -> Grasp:
+        f, obs = near.frame, near.observation
+        try:
+            return plan_grasp(
+                obs.mask,
+                f.depth,
+                f.intrinsics,
+                near.cam2base,
+                gripper=self.robot.gripper,
+                obstacles=obs.obstacles,
+                approach_upright=(1.0, 0.0, 0.0),
+                pregrasp_distance=self.cfg.motion.pregrasp_distance_m,
+                min_depth=self.robot.camera.depth_range_m[0],
+                max_depth=self.robot.camera.depth_range_m[1],
+            )
+        except NoGraspError as exc:
+            raise TaskFault(Outcome.UNREACHABLE, f"no feasible grasp: {exc.reason}") from exc
+
+    def _detect_with_retries(self, result: AttemptResult, item: str, *, near: bool) -> Detection:
+        """Fallback 2: on a failed detection re-position and retry; then item_absent."""
+        attempts = self.cfg.retries.detection_attempts
+        last = ""
+        for k in range(attempts):
+            try:
+                return self._detect(result, item)
+            except PerceptionError as exc:
+                last = str(exc)
+                self.log.add("fallback", what="detection", attempt=k + 1, reason=last)
+                if k + 1 < attempts:
+                    self._reposition(k, near=near)
+        raise TaskFault(Outcome.ITEM_ABSENT, f"{item} not found after {attempts} views: {last}")
+
+    def _reposition(self, k: int, *, near: bool) -> None:
+        """Move the base sideways to an alternative viewpoint (alternating sides)."""
+        p = self.base.pose()
+        step = 0.15 * (1 if k % 2 == 0 else -1) * (k // 2 + 1)
+        c, s = np.cos(p.yaw), np.sin(p.yaw)
+        self._move_base(BasePose(p.x - s * step, p.y + c * step, p.yaw))
+
+    def pose_summary(self, grasp: Grasp) -> dict[str, Any]:
+        return {
+            "command": matrix_to_pose(grasp.tcp2base).tolist(),
+            "strategy": grasp.strategy,
+            "posture": grasp.posture,
+        }
