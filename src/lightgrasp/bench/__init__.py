@@ -1,0 +1,38 @@
+"""The benchmark: result records and summaries, reports, hardware and power, progress.
+
+Layout: :mod:`~lightgrasp.bench.records` (values and figures),
+:mod:`~lightgrasp.bench.report` (results.json/.md/.csv/.png, written atomically with
+:mod:`lightgrasp.io`), :mod:`~lightgrasp.bench.hardware` (hardware report, power
+meter), :mod:`~lightgrasp.bench.progress` (progress display), and the runner
+(``lightgrasp.bench.runner``). Importing this package pulls in no optional dependency.
+"""
+
+from lightgrasp.bench.hardware import PowerMeter, hardware_report, resolve_power
+from lightgrasp.bench.progress import progress_bar
+from lightgrasp.bench.records import (
+    OUTCOMES,
+    AttemptRecord,
+    BenchMeta,
+    csr,
+    now_iso,
+    summarize,
+    summarize_records,
+)
+from lightgrasp.bench.report import SCHEMA, load_results, write_results
+
+__all__ = [
+    "OUTCOMES",
+    "SCHEMA",
+    "AttemptRecord",
+    "BenchMeta",
+    "PowerMeter",
+    "csr",
+    "hardware_report",
+    "load_results",
+    "now_iso",
+    "progress_bar",
+    "resolve_power",
+    "summarize",
+    "summarize_records",
+    "write_results",
+]
