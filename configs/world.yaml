@@ -54,7 +54,7 @@ robot:
   start: {x: 0.50, y: 0.0, yaw_deg: 0}   # ~1.5 m in front of the shelf, facing it
   # "Observe" joints (deg): tool z horizontal towards the shelf, tool y up, the left
   # camera sees the whole grasp-board row from the start pose.
-  observe_q_deg: [0.0, -60.0, -100.0, -20.0, 90.0, 0.0]
+  observe_q_deg: [0.0, -90.0, -120.0, 30.0, 90.0, 180.0]
 
 sim:
   timestep: 0.002

@@ -41,6 +41,7 @@ SETTLE_Q_TOL = 2e-3  # rad
 SETTLE_QD_TOL = 5e-3  # rad/s
 CLOSE_OVERSHOOT = 0.01  # m beyond fully closed: the servo then always saturates at force_n
 OBJECT_MIN_WIDTH_MM = 1.0
+BACKOFF_STEPS = 40  # after a contact stop: return to the reference this many steps back
 
 
 class SimArm:
@@ -125,7 +126,7 @@ class SimArm:
             d.ctrl[va] = QD[k]
             w.step(1)
             if w._contact_event is not None:
-                return self._stopped(t0)
+                return self._stopped(t0, Q[max(k - BACKOFF_STEPS, 0)])
         d.ctrl[pa] = q_goal
         d.ctrl[va] = 0.0
         for _ in range(int(w.world_cfg.sim.settle_timeout_s / w.dt)):
@@ -136,14 +137,20 @@ class SimArm:
                 break
             w.step(1)
             if w._contact_event is not None:
-                return self._stopped(t0)
+                return self._stopped(t0, Q[-1])
         return MotionResult(True, "", w.sim_time - t0)
 
-    def _stopped(self, t0: float) -> MotionResult:
-        self._hold()
+    def _stopped(self, t0: float, q_back: np.ndarray) -> MotionResult:
+        """Protective stop: back off along the path a little (the UR's brakes and joint
+        compliance relieve the contact force), then hold."""
+        w = self._w
+        self.last_contact = w.take_contact_event()
+        w.data.ctrl[w.arm_p_act] = q_back
+        w.data.ctrl[w.arm_v_act] = 0.0
+        w.step(BACKOFF_STEPS)
+        w.take_contact_event()
         self._pstop = True
-        self.last_contact = self._w.take_contact_event()
-        return MotionResult(False, "contact", self._w.sim_time - t0)
+        return MotionResult(False, "contact", w.sim_time - t0)
 
 
 class SimGripper:
@@ -160,7 +167,7 @@ class SimGripper:
         self.timeout_s = 3.0
 
     def width_mm(self) -> float:
-        return float(1000.0 * np.sum(self._w.data.qpos[self._w.finger_qadr]))
+        return max(float(1000.0 * np.sum(self._w.data.qpos[self._w.finger_qadr])), 0.0)
 
     def object_detected(self) -> bool:
         """Fingers stopped on something before closing fully (Robotiq OBJ 2)."""

@@ -170,7 +170,7 @@ def _finger_xml(name: str, sign: float, g: GripperGeometry) -> str:
         f'<body name="{name}" gravcomp="1">'
         f'<inertial pos="{_fmt(link_c)}" mass="0.05" diaginertia="2e-5 2e-5 1e-5"/>'
         f'<joint name="{name}" type="slide" axis="{sign:g} 0 0" range="0 {FINGER_TRAVEL}" '
-        f'damping="{FINGER_DAMPING}" armature="0.05"/>'
+        f'damping="{FINGER_DAMPING}" armature="0.05" solreflimit="0.004 1"/>'
         f'<geom name="{name}_link" type="box" size="0.008 {py + 0.002} {link_half_z:.6g}" '
         f'pos="{_fmt(link_c)}" rgba="0.2 0.2 0.22 1" {_ROBOT}/>'
         f'<geom name="{name}_pad" type="box" size="{px} {py} {pz}" pos="{_fmt(pad_c)}" '
