@@ -1,0 +1,294 @@
+"""Width-aware grasp planning from a mask, planar depth and the camera pose.
+
+Candidates, in order of preference (the first feasible one wins):
+
+- upright: a front grasp (horizontal approach ``approach_upright``) at the centroid
+  (``"centroid"``), then shifted along the vertical primary axis, nearest first
+  (``"shifted_along_axis"``: a neck or body below a wide head); then from above, closing
+  across the narrow horizontal dimension (``"rotated_90"``: a 100 x 58 mm box), shifted
+  along the other horizontal axis or on a rim segment (``"top"``: a pouch's top seam,
+  the rim of a roll of tape). Top grasps need the top face in view.
+- lying: from above closing across the narrow horizontal axis at the centroid
+  (``"centroid"``), shifted along the long axis (``"shifted_along_axis"``), closing
+  along the long axis (``"rotated_90"``), rim segments (``"top"``).
+
+Widths come from the mask's 3-D points in a slab of finger width around the grasp line;
+a width fits when ``width <= stroke_max - 2 * clearance``. Each fitting candidate's
+finger clearance boxes (the paper's enhanced bounding box, plus the pre-grasp path) are
+checked against the ``obstacles`` mask: in 3-D where it has depth, in the image where it
+has none. No feasible candidate -> :class:`~lightgrasp.errors.NoGraspError` with the
+reasons. The TCP is the centre of the fingertips (see ``grasp_geometry``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from lightgrasp.config.robot import GripperConfig
+from lightgrasp.errors import DepthError, InputError, NoGraspError
+from lightgrasp.geometry import (
+    CameraIntrinsics,
+    deproject_pixels,
+    make_transform,
+    matrix_to_pose,
+    transform_points,
+)
+from lightgrasp.perception import grasp_geometry as gg
+from lightgrasp.perception.grasp_search import Candidate, Evaluation, GraspSearch, Setup
+from lightgrasp.perception.points import check_inputs, object_points, pixel_point, require_points
+from lightgrasp.perception.pose2d import ObjectPose2D, check_mask, estimate_pose
+from lightgrasp.perception.posture import (
+    POSTURES,
+    PostureResult,
+    classify_posture,
+    horizontal_axes,
+    posture_from_points,
+)
+
+
+@dataclass(frozen=True, eq=False)
+class Grasp:
+    """A planned grasp in the arm base frame (metres, unit vectors, degrees for rolls)."""
+
+    tcp2base: np.ndarray  # (4, 4) TCP (fingertip centre) pose at the grasp
+    pregrasp_tcp2base: np.ndarray  # (4, 4) backed off along the approach
+    command: np.ndarray  # (6,) UR pose [x, y, z, rx, ry, rz] of tcp2base
+    pregrasp_command: np.ndarray  # (6,)
+    opening_width_m: float  # open to this before the approach (width + 2 clearance, capped)
+    object_width_m: float  # measured across the fingers
+    approach: np.ndarray  # (3,) direction the TCP moves to reach the object (tool z)
+    closing: np.ndarray  # (3,) direction the fingers close along (tool x)
+    posture: str  # "upright" | "lying"
+    strategy: str  # "centroid" | "shifted_along_axis" | "rotated_90" | "top"
+    grasp_pixel: tuple[float, float]  # image point of P_grasp_base
+    P_grasp_base: np.ndarray  # (3,) visible surface point at the grasp (front or top)
+    roll_2d_deg: float  # the paper's roll from the 2-D PCA angle
+    roll_3d_deg: float | None  # the same from the 3-D points (None: axis undetermined)
+    roll_deg: float  # the roll used
+    roll_source: str  # "3d" | "2d" | "prior"
+    pose2d: ObjectPose2D
+    posture_result: PostureResult | None  # None when the posture was given
+    finger_boxes_base: np.ndarray  # (2, 8, 3) clearance boxes' corners
+    finger_boxes_px: np.ndarray | None  # (2, 8, 2) projected, None if behind the camera
+    rejected: tuple[str, ...] = ()  # candidates tried before this one, with reasons
+    notes: tuple[str, ...] = ()
+
+
+def _check_unit_horizontal(v: Sequence[float], name: str) -> np.ndarray:
+    a = np.asarray(v, dtype=float)
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
+        raise InputError(f"{name} must be 3 finite numbers, not all zero, got {v!r}")
+    a = a / np.linalg.norm(a)
+    if abs(a[2]) > 1e-6:
+        raise InputError(f"{name} must be horizontal (z = 0) in the base frame, got {v!r}")
+    return a
+
+
+def _obstacle_data(
+    obstacles: np.ndarray | None,
+    depth: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    cam2base: np.ndarray,
+    min_depth: float,
+    max_depth: float,
+    max_points: int = 2000,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Obstacle points with depth (M, 3 base) and pixels without depth (K, 2)."""
+    if obstacles is None:
+        return np.zeros((0, 3)), np.zeros((0, 2), int)
+    ob = check_mask(obstacles, name="obstacles")
+    if ob.shape != depth.shape:
+        raise InputError(f"obstacles shape {ob.shape} does not match depth shape {depth.shape}")
+    bx, by, bw, bh = cv2.boundingRect(ob)
+    vv, uu = np.nonzero(ob[by : by + bh, bx : bx + bw])
+    vv, uu = vv + by, uu + bx
+    z = depth[vv, uu]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(z) & (z >= min_depth) & (z <= max_depth)
+    no_depth = np.stack([uu[~ok], vv[~ok]], axis=1)
+    uu, vv, z = uu[ok], vv[ok], z[ok]
+    if z.size > max_points:
+        step = int(np.ceil(z.size / max_points))
+        uu, vv, z = uu[::step], vv[::step], z[::step]
+    P_cam = deproject_pixels(np.stack([uu, vv], axis=1), z, intrinsics)
+    return transform_points(cam2base, P_cam) if z.size else np.zeros((0, 3)), no_depth
+
+
+def _rolls(
+    pose2d: ObjectPose2D,
+    posture: str,
+    P: np.ndarray,
+    approach: np.ndarray,
+    cam2base: np.ndarray,
+    major: np.ndarray,
+    elong: float,
+) -> tuple[float, float | None, float, str, np.ndarray, float]:
+    """(roll_2d, roll_3d, roll used, source, long horizontal axis, its elongation)."""
+    r2 = gg.roll_2d_deg(pose2d, posture)
+    l1, l2 = pose2d.eigenvalues
+    ok_2d = l1 >= gg.MIN_RATIO_2D * max(l2, 1e-12)
+    if posture == "upright":
+        if elong < gg.MIN_RATIO_2D:  # roundish footprint: axes across / along the view
+            major = gg.long_axis_from_2d(0.0, cam2base)
+        r3 = gg.upright_roll_3d(P, approach)
+        if r3 is not None:
+            return r2, r3, r3, "3d", major, elong
+        return r2, None, (r2 if ok_2d else 0.0), ("2d" if ok_2d else "prior"), major, elong
+    if elong >= gg.MIN_ELONGATION_3D:
+        r3 = gg.roll_of_long_axis(major, cam2base)
+        return r2, r3, r3, "3d", major, elong
+    if ok_2d:
+        return r2, None, r2, "2d", gg.long_axis_from_2d(pose2d.angle_deg, cam2base), elong
+    return r2, None, 0.0, "prior", gg.long_axis_from_2d(0.0, cam2base), elong
+
+
+def _candidates(
+    search: GraspSearch,
+    posture: str,
+    approach: np.ndarray,
+    roll: float,
+    long_axis: np.ndarray,
+) -> Iterator[Candidate]:
+    """The candidates in order of preference (see the module doc), generated lazily."""
+    across = gg.cross(gg.UP, long_axis)
+    if posture == "upright":
+        yield from search.along_axis(
+            gg.front_frame(approach, roll), "front", "centroid", "shifted_along_axis"
+        )
+        if search.setup.top_visible:
+            R = gg.top_frame(search.narrow_horizontal(long_axis, across))
+            yield from search.along_axis(R, "top", "rotated_90", "top")
+            yield from search.rims(R, "top")
+    else:
+        R = gg.top_frame(across)
+        yield from search.along_axis(R, "top", "centroid", "shifted_along_axis")
+        R90 = gg.top_frame(long_axis)
+        yield from search.along_axis(R90, "top", "rotated_90", "rotated_90", shifts=False)
+        yield from search.rims(R, "top")
+        yield from search.rims(R90, "top")
+
+
+def plan_grasp(
+    mask: np.ndarray,
+    depth: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    cam2base: np.ndarray,
+    *,
+    gripper: GripperConfig,
+    obstacles: np.ndarray | None = None,
+    posture: str | None = None,
+    approach_upright: Sequence[float] = (1.0, 0.0, 0.0),
+    pregrasp_distance: float = 0.10,
+    min_depth: float = 0.1,
+    max_depth: float = 20.0,
+    pose2d: ObjectPose2D | None = None,
+    posture_method: str = "depth",
+    enhanced_distance_px: float = 20.0,
+    search_step: float = 0.005,
+    max_points: int = 2000,
+) -> Grasp:
+    """Plan a grasp of the masked object (see the module doc for the strategy).
+
+    ``obstacles``: bool / int mask of the other objects (same H x W). ``posture``: None
+    classifies with ``posture_method``. Raises :class:`InputError` on bad inputs,
+    :class:`DepthError` when the object has too little valid depth and
+    :class:`NoGraspError` when no candidate fits.
+    """
+    if posture is not None and posture not in POSTURES:
+        raise InputError(f"posture must be None or one of {POSTURES}, got {posture!r}")
+    approach = _check_unit_horizontal(approach_upright, "approach_upright")
+    for name, val in (("pregrasp_distance", pregrasp_distance), ("search_step", search_step)):
+        if not np.isfinite(val) or val < 0 or (name == "search_step" and val <= 0):
+            raise InputError(f"{name} must be finite and positive, got {val!r}")
+    if not (0 <= min_depth < max_depth):
+        raise InputError(f"need 0 <= min_depth < max_depth, got {min_depth}, {max_depth}")
+    if pose2d is None:
+        pose2d = estimate_pose(mask, enhanced_distance_px=enhanced_distance_px)
+    d, c2b = check_inputs(pose2d, depth, intrinsics, cam2base)
+    kw = {"min_depth": min_depth, "max_depth": max_depth}
+    pts = object_points(pose2d, d, intrinsics, c2b, max_points=max_points, **kw)
+    require_points(pts)
+    notes = list(pose2d.notes)
+    posture_res: PostureResult | None = None
+    major, _minor, elong = horizontal_axes(pts.P_base)
+    if posture is None:
+        if posture_method == "depth":
+            posture_res = posture_from_points(pts, major=major)
+        else:
+            posture_res = classify_posture(
+                mask,
+                d,
+                intrinsics,
+                c2b,
+                method=posture_method,
+                pose2d=pose2d,
+                min_depth=min_depth,
+                max_depth=max_depth,
+            )
+        posture = posture_res.posture
+    try:
+        P_c = pixel_point(d, *pose2d.centroid, intrinsics, c2b, **kw)
+    except DepthError:
+        P_c = np.median(pts.P_base, axis=0)
+        notes.append("no valid depth at the centroid: using the points' median")
+    r2, r3, roll, source, long_axis, _ = _rolls(
+        pose2d, posture, pts.P_base, approach, c2b, major, elong
+    )
+    ob_pts, ob_px = _obstacle_data(obstacles, d, intrinsics, c2b, min_depth, max_depth)
+    setup = Setup.build(
+        pts, P_c, gripper, ob_pts, ob_px, intrinsics, c2b, pregrasp_distance, search_step
+    )
+    search = GraspSearch(setup)
+    rejected: list[str] = []
+    chosen: Evaluation | None = None
+    for cand in _candidates(search, posture, approach, roll, long_axis):
+        ev = search.evaluate(cand)
+        if ev.ok:
+            chosen = ev
+            break
+        rejected.append(ev.reason)
+    if chosen is None:
+        raise NoGraspError(
+            f"no feasible grasp for the {posture} object: " + "; ".join(search.summary(rejected))
+        )
+    R = chosen.candidate.R
+    if chosen.candidate.kind == "top":
+        roll_used = gg.roll_of_long_axis(R[:, 1], c2b)
+        roll_src = source
+    else:
+        roll_used, roll_src = roll, source
+    tcp2base = make_transform(R, chosen.tcp)
+    pre = tcp2base.copy()
+    pre[:3, 3] -= pregrasp_distance * R[:, 2]
+    boxes = np.stack([gg.box_corners(lo, hi) @ R.T + chosen.tcp for lo, hi in chosen.boxes])
+    boxes_px = gg.project_boxes(boxes, intrinsics, c2b)
+    uv = gg.project_boxes(np.tile(chosen.surface, (1, 8, 1)), intrinsics, c2b)
+    grasp_px = (float(uv[0, 0, 0]), float(uv[0, 0, 1])) if uv is not None else pose2d.centroid
+    return Grasp(
+        tcp2base=tcp2base,
+        pregrasp_tcp2base=pre,
+        command=matrix_to_pose(tcp2base),
+        pregrasp_command=matrix_to_pose(pre),
+        opening_width_m=chosen.opening,
+        object_width_m=chosen.width,
+        approach=R[:, 2].copy(),
+        closing=R[:, 0].copy(),
+        posture=posture,
+        strategy=chosen.candidate.strategy,
+        grasp_pixel=grasp_px,
+        P_grasp_base=chosen.surface,
+        roll_2d_deg=r2,
+        roll_3d_deg=r3,
+        roll_deg=float(roll_used),
+        roll_source=roll_src,
+        pose2d=pose2d,
+        posture_result=posture_res,
+        finger_boxes_base=boxes,
+        finger_boxes_px=boxes_px,
+        rejected=tuple(search.summary(rejected)),
+        notes=tuple(notes + list(chosen.notes)),
+    )

@@ -1,0 +1,193 @@
+"""Tool frames, roll angles and finger clearance boxes for :mod:`lightgrasp.perception.grasp`.
+
+Tool frame (DESIGN.md): fingers close along tool x, tool z is the approach, y = z x x.
+A grasp frame is a rotation ``R`` whose columns are (x, y, z) of the tool in the base
+frame; points in that frame are (W, S, D): W across the fingers, S along the pads'
+width (the "slab" axis), D along the approach. The TCP is the centre of the fingertips;
+the pads reach from the TCP back towards the flange (D in [-finger_depth, 0]).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from lightgrasp.geometry import CameraIntrinsics, invert, transform_points
+from lightgrasp.perception.pose2d import ObjectPose2D, wrap_deg90
+
+UP = np.array([0.0, 0.0, 1.0])
+DOWN = -UP
+#: Minimum elongation sqrt(l1 / l2) for a 3-D axis to count as determined.
+MIN_ELONGATION_3D = 1.15
+#: Minimum eigenvalue ratio l1 / l2 for the 2-D PCA axis to be used as a fallback.
+MIN_RATIO_2D = 1.3
+
+
+def unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross is slow for single vectors)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+def quantiles(x: np.ndarray, qs: tuple[float, ...]) -> list[float]:
+    """Order statistics at fractions ``qs`` (no interpolation; cheaper than percentile)."""
+    n = x.size
+    idx = [min(max(int(round(q * (n - 1))), 0), n - 1) for q in qs]
+    part = np.partition(x, idx)
+    return [float(part[i]) for i in idx]
+
+
+def front_frame(approach: np.ndarray, roll_deg: float) -> np.ndarray:
+    """Horizontal approach; tool y = base up rotated by ``roll_deg`` about the approach."""
+    z = unit(approach)
+    x0 = cross(UP, z)
+    r = np.radians(roll_deg)
+    y = np.cos(r) * UP - np.sin(r) * x0
+    return np.column_stack([cross(y, z), y, z])
+
+
+def top_frame(closing: np.ndarray) -> np.ndarray:
+    """From above (tool z = -base z), fingers closing along the horizontal ``closing``;
+    its sign makes tool y point away from the shelf (negative base x; ties: -base y)."""
+    c = unit(np.array([closing[0], closing[1], 0.0]))
+    y = cross(DOWN, c)
+    if y[0] > 1e-9 or (abs(y[0]) <= 1e-9 and y[1] > 0):
+        c, y = -c, -y
+    return np.column_stack([c, y, DOWN])
+
+
+def camera_axes(cam2base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Horizontal unit directions of the image's +u axis and of the viewing direction."""
+    R = cam2base[:3, :3]
+    rx = np.array([R[0, 0], R[1, 0], 0.0])
+    h = np.array([R[0, 2], R[1, 2], 0.0])
+    if np.linalg.norm(h) < 1e-6:  # looking straight down: image -v is "away"
+        h = np.array([-R[0, 1], -R[1, 1], 0.0])
+    h = unit(h)
+    return (unit(rx) if np.linalg.norm(rx) > 1e-6 else cross(h, UP)), h
+
+
+def roll_2d_deg(pose2d: ObjectPose2D, posture: str) -> float:
+    """The paper's roll from the 2-D PCA angle.
+
+    Lying: the PCA angle itself (a bar along the image x axis has roll 0, a vertical one
+    +-90). Upright: the tilt of the nearest image axis from vertical, in [-45, 45).
+    """
+    if posture == "lying":
+        return pose2d.angle_deg
+    r = wrap_deg90(pose2d.angle_deg + 90.0)
+    return (r + 45.0) % 90.0 - 45.0
+
+
+def long_axis_from_2d(angle_deg: float, cam2base: np.ndarray) -> np.ndarray:
+    """Naive (perspective-blind) mapping of an image axis angle onto the horizontal plane:
+    image +u -> the camera's horizontal right, image +v -> towards the camera."""
+    rx, h = camera_axes(cam2base)
+    a = np.radians(angle_deg)
+    return unit(np.cos(a) * rx - np.sin(a) * h)
+
+
+def roll_of_long_axis(d: np.ndarray, cam2base: np.ndarray) -> float:
+    """Inverse of :func:`long_axis_from_2d`: a horizontal axis -> the image-angle roll."""
+    rx, h = camera_axes(cam2base)
+    return wrap_deg90(np.degrees(np.arctan2(-(d @ h), d @ rx)))
+
+
+def upright_roll_3d(P_base: np.ndarray, approach: np.ndarray) -> float | None:
+    """Lean (deg) of the points' major axis from vertical, in the plane across the
+    approach; None when the points are not elongated roughly vertically."""
+    x0 = cross(UP, unit(approach))
+    q = np.stack([P_base @ x0, P_base[:, 2]], axis=1)
+    q -= q.mean(axis=0)
+    evals, evecs = np.linalg.eigh(q.T @ q / len(q))
+    if np.sqrt(max(evals[1], 0.0) / max(evals[0], 1e-12)) < MIN_ELONGATION_3D:
+        return None
+    m = evecs[:, 1] if evecs[1, 1] >= 0 else -evecs[:, 1]
+    if m[1] < np.cos(np.radians(45.0)):
+        return None
+    return float(np.degrees(np.arctan2(-m[0], m[1])))
+
+
+def box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """8 corners (8, 3) of an axis-aligned box [lo, hi]."""
+    idx = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    return np.where(idx == 0, lo, hi)
+
+
+def finger_boxes(
+    opening: float,
+    width: float,
+    *,
+    finger_width: float,
+    finger_thickness: float,
+    finger_depth: float,
+    clearance: float,
+    sweep: float = 0.0,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The two fingers' clearance boxes (lo, hi) in the grasp frame (TCP at the origin).
+
+    Across: from the object's edge (width / 2) to the finger's outer face plus clearance;
+    along the pads' width +-(finger_width / 2 + clearance); along the approach from the
+    fingertips (+clearance) back over the pad length, plus ``sweep`` (the pre-grasp path).
+    """
+    inner = min(width, opening) / 2.0
+    outer = opening / 2.0 + finger_thickness + clearance
+    hw = finger_width / 2.0 + clearance
+    d_lo, d_hi = -(finger_depth + clearance + sweep), clearance
+    return [
+        (np.array([inner, -hw, d_lo]), np.array([outer, hw, d_hi])),
+        (np.array([-outer, -hw, d_lo]), np.array([-inner, hw, d_hi])),
+    ]
+
+
+def count_in_boxes(P_grasp: np.ndarray, boxes: list[tuple[np.ndarray, np.ndarray]]) -> int:
+    """Number of points (in the grasp frame) inside any of the boxes."""
+    n = 0
+    for lo, hi in boxes:
+        n += int(np.count_nonzero(np.all((P_grasp >= lo) & (P_grasp <= hi), axis=1)))
+    return n
+
+
+def project_boxes(
+    boxes_base: np.ndarray, intrinsics: CameraIntrinsics, cam2base: np.ndarray
+) -> np.ndarray | None:
+    """Project (K, 8, 3) base-frame box corners to pixels (K, 8, 2); None if any corner
+    is behind the camera."""
+    P_cam = transform_points(invert(cam2base), boxes_base.reshape(-1, 3))
+    if np.any(P_cam[:, 2] <= 1e-3):
+        return None
+    k = intrinsics
+    uv = np.stack(
+        [k.fx * P_cam[:, 0] / P_cam[:, 2] + k.cx, k.fy * P_cam[:, 1] / P_cam[:, 2] + k.cy], axis=1
+    )
+    return uv.reshape(boxes_base.shape[0], 8, 2)
+
+
+def pixels_in_polygons(boxes_px: np.ndarray, pixels: np.ndarray, shape: tuple[int, int]) -> int:
+    """How many of ``pixels`` (M, 2: u, v) fall inside the convex hulls of the boxes."""
+    if pixels.size == 0:
+        return 0
+    h, w = shape
+    n = 0
+    for corners in boxes_px:
+        hull = cv2.convexHull(np.round(corners).astype(np.int32))
+        x0, y0 = np.clip(hull.reshape(-1, 2).min(axis=0), 0, [w - 1, h - 1])
+        x1, y1 = np.clip(hull.reshape(-1, 2).max(axis=0), 0, [w - 1, h - 1])
+        inside = (
+            (pixels[:, 0] >= x0)
+            & (pixels[:, 0] <= x1)
+            & (pixels[:, 1] >= y0)
+            & (pixels[:, 1] <= y1)
+        )
+        if not np.any(inside):
+            continue
+        canvas = np.zeros((y1 - y0 + 1, x1 - x0 + 1), np.uint8)
+        cv2.fillConvexPoly(canvas, hull - np.array([x0, y0], np.int32), 1)
+        sel = pixels[inside]
+        n += int(canvas[sel[:, 1] - y0, sel[:, 0] - x0].sum())
+    return n

@@ -1,0 +1,373 @@
+"""Candidate generation and evaluation for :func:`lightgrasp.perception.plan_grasp`.
+
+Points are expressed in each candidate frame as (W, S, D) (see ``grasp_geometry``) and
+sorted by S once per frame, so a slab of finger width around a grasp line is a slice.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lightgrasp.config.robot import GripperConfig
+from lightgrasp.geometry import CameraIntrinsics
+from lightgrasp.perception import grasp_geometry as gg
+from lightgrasp.perception.points import ObjectPoints
+
+MIN_SLAB_POINTS = 5
+MIN_OBSTACLE_HITS = 3
+HIDDEN_COS = 0.3  # |closing . view| above this: the far side is partly hidden
+TOP_BAND_M = 0.005  # points this close to the top locate the object's middle (its crest)
+MIN_CURVATURE = 5.0  # 1/m: a top profile z = a w^2 + ... with a < -this is a crest
+
+
+def crest(w: np.ndarray, z: np.ndarray) -> float | None:
+    """Where the top profile z(w) peaks: the vertex of a fitted parabola when the top is
+    curved (a can lying, an egg), else the middle of w's range (a flat top seen whole)."""
+    if w.size < 3:
+        return None
+    if w.size >= 6 and float(np.ptp(w)) > 1e-3:
+        wc = w - w.mean()
+        a, b, _ = np.polyfit(wc, z, 2)
+        if a < -MIN_CURVATURE:
+            v = float(-b / (2.0 * a) + w.mean())
+            if w.min() - np.ptp(w) <= v <= w.max() + np.ptp(w):
+                return v
+    return 0.5 * float(w.min() + w.max())
+
+
+@dataclass(frozen=True, eq=False)
+class Setup:
+    """Everything a search needs, computed once per plan."""
+
+    P: np.ndarray  # (N, 3) object points, base frame
+    P_c: np.ndarray  # centroid's 3-D point
+    z_top: float
+    z_bottom: float
+    top_band: np.ndarray  # (N,) bool: points near the top
+    top_visible: bool  # camera above the object's top: its top face is in view
+    view_h: np.ndarray  # horizontal viewing direction (3,)
+    fw: float
+    ft: float
+    fd: float
+    clearance: float
+    stroke: float
+    ob_pts: np.ndarray  # (M, 3) obstacle points with depth
+    ob_px: np.ndarray  # (K, 2) obstacle pixels without depth
+    intrinsics: CameraIntrinsics
+    cam2base: np.ndarray
+    sweep: float
+    step: float
+
+    @property
+    def max_width(self) -> float:
+        return self.stroke - 2.0 * self.clearance
+
+    @classmethod
+    def build(
+        cls,
+        pts: ObjectPoints,
+        P_c: np.ndarray,
+        gripper: GripperConfig,
+        ob_pts: np.ndarray,
+        ob_px: np.ndarray,
+        intrinsics: CameraIntrinsics,
+        cam2base: np.ndarray,
+        sweep: float,
+        step: float,
+    ) -> Setup:
+        P = pts.P_base
+        z_bottom, z_top = gg.quantiles(P[:, 2], (0.01, 0.99))
+        view = P_c - pts.camera_base
+        view_h = np.array([view[0], view[1], 0.0])
+        view_h = view_h / np.linalg.norm(view_h) if np.linalg.norm(view_h) > 1e-9 else view_h
+        return cls(
+            P=P,
+            P_c=P_c,
+            z_top=z_top,
+            z_bottom=z_bottom,
+            top_band=P[:, 2] >= z_top - TOP_BAND_M,
+            top_visible=bool(pts.camera_base[2] > z_top + 0.02),
+            view_h=view_h,
+            fw=gripper.finger_width_mm / 1000.0,
+            ft=gripper.finger_thickness_mm / 1000.0,
+            fd=gripper.finger_depth_mm / 1000.0,
+            clearance=gripper.clearance_mm / 1000.0,
+            stroke=gripper.stroke_mm[1] / 1000.0,
+            ob_pts=ob_pts,
+            ob_px=ob_px,
+            intrinsics=intrinsics,
+            cam2base=cam2base,
+            sweep=sweep,
+            step=step,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Candidate:
+    strategy: str
+    R: np.ndarray  # grasp frame: columns closing, slab axis, approach
+    kind: str  # "front" | "top"
+    s: float  # slab centre along R[:, 1]
+    offset: float  # s relative to the centroid (m), for messages
+    segment: tuple[float, float] | None = None  # W range of a rim segment
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    candidate: Candidate
+    ok: bool
+    reason: str = ""
+    failure: str = ""  # "points" | "width" | "collision" | ""
+    width: float = float("nan")
+    opening: float = float("nan")
+    tcp: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    surface: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    boxes: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    notes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class _Frame:
+    W: np.ndarray
+    S: np.ndarray
+    D: np.ndarray
+    Z: np.ndarray
+    top: np.ndarray  # bool, sorted like S
+    s_range: tuple[float, float]
+
+
+class GraspSearch:
+    """Builds and scores candidates over one object's points."""
+
+    def __init__(self, setup: Setup) -> None:
+        self.setup = setup
+        self._frames: dict[bytes, _Frame] = {}
+        self._obstacle_cache: dict[bytes, np.ndarray] = {}
+        self._half_cache: dict[bytes, float | None] = {}
+        self.evaluations: list[Evaluation] = []
+
+    def frame(self, R: np.ndarray) -> _Frame:
+        key = R.tobytes()
+        if key not in self._frames:
+            st = self.setup
+            c = st.P @ R
+            order = np.argsort(c[:, 1], kind="stable")
+            c = c[order]
+            lo, hi = gg.quantiles(c[:, 1], (0.01, 0.99))
+            self._frames[key] = _Frame(
+                c[:, 0],
+                c[:, 1],
+                c[:, 2],
+                st.P[order, 2],
+                st.top_band[order],
+                (float(lo), float(hi)),
+            )
+        return self._frames[key]
+
+    def _top_half_depth(self, R: np.ndarray) -> float | None:
+        """Half the object's depth along R's approach from its top face (None: not seen)."""
+        key = b"half" + R.tobytes()
+        if key not in self._half_cache:
+            fr, mid = self.frame(R), None
+            if self.setup.top_visible:
+                mid = crest(fr.D[fr.top], fr.Z[fr.top])
+            self._half_cache[key] = None if mid is None else mid - float(fr.D[fr.top].min())
+        return self._half_cache[key]
+
+    def _obstacles_in(self, R: np.ndarray) -> np.ndarray:
+        """Obstacle points in the frame R (rotation only), sorted by S, cached per frame."""
+        key = b"ob" + R.tobytes()
+        if key not in self._obstacle_cache:
+            ob = self.setup.ob_pts @ R
+            self._obstacle_cache[key] = ob[np.argsort(ob[:, 1], kind="stable")]
+        return self._obstacle_cache[key]
+
+    def _hidden_extent(
+        self, w: np.ndarray, top_w: np.ndarray, top_z: np.ndarray, e: np.ndarray
+    ) -> tuple[float, float]:
+        """Extent of ``w`` along axis ``e``; where ``e`` runs along the view, the far side
+        is hidden and is mirrored about the object's crest (see :func:`crest`)."""
+        lo, hi = float(w.min()), float(w.max())
+        cos = float(e @ self.setup.view_h)
+        mid = crest(top_w, top_z) if abs(cos) > HIDDEN_COS else None
+        if mid is not None:
+            if cos > 0:
+                hi = max(hi, 2.0 * mid - lo)
+            else:
+                lo = min(lo, 2.0 * mid - hi)
+        return lo, hi
+
+    def narrow_horizontal(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whichever of the horizontal axes a, b the object is narrower along."""
+        st = self.setup
+        ext = []
+        for e in (a, b):
+            w = st.P @ e
+            lo, hi = self._hidden_extent(w, w[st.top_band], st.P[st.top_band, 2], e)
+            ext.append(hi - lo)
+        return a if ext[0] <= ext[1] else b
+
+    def along_axis(
+        self, R: np.ndarray, kind: str, first: str, shifted: str, *, shifts: bool = True
+    ) -> list[Candidate]:
+        """The centroid's slab (clamped into reach), then shifts along R[:, 1], nearest first."""
+        st, fr = self.setup, self.frame(R)
+        lo, hi = fr.s_range
+        s0 = 0.5 * (lo + hi)
+        if kind == "front":
+            lo += st.fw / 2.0 + st.clearance  # keep the pads off the shelf
+            hi -= st.fw / 2.0
+        else:
+            lo, hi = lo + st.fw / 2.0, hi - st.fw / 2.0
+        if hi < lo:
+            lo = hi = 0.5 * (lo + hi) if kind == "top" else lo
+        s_first = float(np.clip(s0, lo, hi))
+        name = first if abs(s_first - s0) <= st.step / 2.0 else shifted
+        out = [Candidate(name, R, kind, s_first, s_first - s0)]
+        if shifts:
+            n = int(np.ceil(max(hi - lo, 0.0) / st.step))
+            ks = sorted(range(-n, n + 1), key=lambda k: (abs(k), k))
+            for k in ks[1:]:
+                s = s_first + k * st.step
+                if lo - 1e-9 <= s <= hi + 1e-9:
+                    out.append(Candidate(shifted, R, kind, s, s - s0))
+        return out
+
+    def rims(self, R: np.ndarray, strategy: str) -> list[Candidate]:
+        """Segments of the centroid's slab separated by gaps a finger fits in (a rim)."""
+        st, fr = self.setup, self.frame(R)
+        s0 = 0.5 * sum(fr.s_range)
+        i0, i1 = np.searchsorted(fr.S, [s0 - st.fw / 2.0, s0 + st.fw / 2.0])
+        w = np.sort(fr.W[i0:i1])
+        if w.size < 2 * MIN_SLAB_POINTS:
+            return []
+        gap_min = st.ft + 2.0 * st.clearance
+        cuts = np.nonzero(np.diff(w) > gap_min)[0]
+        if cuts.size == 0:
+            return []
+        starts = np.concatenate([[0], cuts + 1])
+        ends = np.concatenate([cuts, [w.size - 1]])
+        w_c = float(st.P_c @ R[:, 0])
+        segs = [(float(w[a]), float(w[b])) for a, b in zip(starts, ends, strict=True)]
+        segs.sort(key=lambda g: abs(0.5 * (g[0] + g[1]) - w_c))
+        return [Candidate(strategy, R, "top", s0, 0.0, g) for g in segs]
+
+    def evaluate(self, c: Candidate) -> Evaluation:
+        ev = self._evaluate(c)
+        self.evaluations.append(ev)
+        return ev
+
+    def _evaluate(self, c: Candidate) -> Evaluation:
+        st, fr = self.setup, self.frame(c.R)
+        where = f"{c.strategy} ({c.kind}, {c.offset * 1000:+.0f} mm)"
+        i0, i1 = np.searchsorted(fr.S, [c.s - st.fw / 2.0, c.s + st.fw / 2.0])
+        W, D, Z = fr.W[i0:i1], fr.D[i0:i1], fr.Z[i0:i1]
+        if c.segment is not None:
+            sel = (W >= c.segment[0] - 1e-9) & (W <= c.segment[1] + 1e-9)
+            W, D, Z = W[sel], D[sel], Z[sel]
+        if W.size < MIN_SLAB_POINTS:
+            return Evaluation(
+                c, False, f"{where}: too few depth points under the fingers", "points"
+            )
+        notes: list[str] = []
+        if c.kind == "top":
+            local_top = gg.quantiles(Z, (0.99,))[0]
+            depth_in = min(0.6 * st.fd, 0.5 * max(local_top - st.z_bottom, 0.0))
+            front, d_tcp = -local_top, -local_top + depth_in
+            band = Z >= local_top - TOP_BAND_M
+            top_w, top_z = W[band], Z[band]
+            W = W[D <= d_tcp + 1e-9]
+            if W.size < MIN_SLAB_POINTS:
+                return Evaluation(
+                    c, False, f"{where}: too few points within finger reach", "points"
+                )
+            if c.segment is None:
+                w_lo, w_hi = self._hidden_extent(W, top_w, top_z, c.R[:, 0])
+            else:
+                w_lo, w_hi = float(W.min()), float(W.max())
+        else:
+            w_lo, w_hi = float(W.min()), float(W.max())
+            front = float(D.min())
+            width = w_hi - w_lo
+            top_half = self._top_half_depth(c.R)
+            if top_half is not None:
+                half = top_half
+            else:
+                half = 0.5 * min(width, 0.06)
+                notes.append("top face not in view: thickness assumed min(width, 60 mm)")
+            edge = (W <= w_lo + 0.003) | (W >= w_hi - 0.003)
+            half = max(half, float(np.median(D[edge])) - front, 0.005)
+            d_tcp = front + half
+        width = w_hi - w_lo
+        if width > st.max_width:
+            return Evaluation(
+                c,
+                False,
+                f"{where}: {width * 1000:.1f} mm wide > {st.max_width * 1000:.1f} mm",
+                "width",
+                width=width,
+            )
+        w_mid = 0.5 * (w_lo + w_hi)
+        tcp = c.R @ np.array([w_mid, c.s, d_tcp])
+        surface = c.R @ np.array([w_mid, c.s, front])
+        opening = min(width + 2.0 * st.clearance, st.stroke)
+        boxes = gg.finger_boxes(
+            opening,
+            width,
+            finger_width=st.fw,
+            finger_thickness=st.ft,
+            finger_depth=st.fd,
+            clearance=st.clearance,
+            sweep=st.sweep,
+        )
+        hits = 0
+        if st.ob_pts.size:
+            ob = self._obstacles_in(c.R)  # sorted by S: slice the finger boxes' S range
+            hw = st.fw / 2.0 + st.clearance
+            j0, j1 = np.searchsorted(ob[:, 1], [c.s - hw - 1e-6, c.s + hw + 1e-6])
+            if j1 > j0:
+                hits = gg.count_in_boxes(ob[j0:j1] - c.R.T @ tcp, boxes)
+        if hits < MIN_OBSTACLE_HITS and st.ob_px.size:
+            corners = np.stack([gg.box_corners(lo, hi) @ c.R.T + tcp for lo, hi in boxes])
+            px = gg.project_boxes(corners, st.intrinsics, st.cam2base)
+            if px is not None:
+                hits += gg.pixels_in_polygons(
+                    px, st.ob_px, (st.intrinsics.height, st.intrinsics.width)
+                )
+        if hits >= MIN_OBSTACLE_HITS:
+            return Evaluation(
+                c,
+                False,
+                f"{where}: finger clearance boxes hit a neighbouring object ({hits} points)",
+                "collision",
+                width=width,
+            )
+        return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+
+    def summary(self, rejected: list[str]) -> list[str]:
+        """Compact reasons: one line per strategy group (rejected candidates only)."""
+        groups: dict[str, list[Evaluation]] = {}
+        for ev in self.evaluations:
+            if not ev.ok:
+                groups.setdefault(f"{ev.candidate.strategy} ({ev.candidate.kind})", []).append(ev)
+        out = []
+        for name, evs in groups.items():
+            if len(evs) == 1:
+                out.append(evs[0].reason)
+                continue
+            widths = [e.width for e in evs if e.failure == "width"]
+            parts = [f"{name}: {len(evs)} positions rejected"]
+            if widths:
+                parts.append(
+                    f"narrowest {min(widths) * 1000:.1f} mm > {self.setup.max_width * 1000:.1f} mm"
+                )
+            n_col = sum(e.failure == "collision" for e in evs)
+            if n_col:
+                parts.append(f"{n_col} hit a neighbouring object")
+            n_pts = sum(e.failure == "points" for e in evs)
+            if n_pts:
+                parts.append(f"{n_pts} without depth points")
+            out.append(", ".join(parts))
+        return out or rejected
