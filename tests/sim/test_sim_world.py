@@ -112,6 +112,15 @@ def test_capture_rgb_depth_segmentation_align(world: SimWorld) -> None:
         assert abs(np.median(d) - centre_cam[2]) < 0.05, name
 
 
+@pytest.mark.parametrize("level, seed", [(2, 5), (3, 9)])
+def test_whole_row_is_in_the_left_view_from_the_start_pose(level: int, seed: int) -> None:
+    with SimWorld(ROBOT, WORLD, CAT, make_scene(level, seed, CAT, WORLD)) as w:
+        gt = w.camera.capture("left").ground_truth
+        assert gt is not None
+        counts = {name: int((gt.instance_ids == k).sum()) for k, name in gt.names.items()}
+        assert min(counts.values()) > 100, counts
+
+
 def test_capture_speed_and_right_camera(world: SimWorld) -> None:
     world.camera.capture("right")
     t0 = time.perf_counter()

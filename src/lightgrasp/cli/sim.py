@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import time
 from pathlib import Path
 from typing import Any
@@ -98,6 +99,7 @@ def segmentation_colormap(ids: np.ndarray) -> np.ndarray:
 
 
 def run_render(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
     import cv2
 
     from lightgrasp.config.items import load_item_catalogue
