@@ -33,7 +33,7 @@ from lightgrasp.sim.mjcf_robot import FINGER_TRAVEL
 from lightgrasp.sim.trajectory import joint_path, linear_path, profile_for, scaled_profile
 
 if TYPE_CHECKING:
-    from lightgrasp.sim.world import SimWorld
+    from lightgrasp.sim.world import ContactEvent, SimWorld
 
 WAYPOINT_DT = 0.01  # s between move_l IK waypoints
 MAX_WAYPOINT_JUMP = 0.2  # rad between consecutive waypoints: more means a singular flip
@@ -51,6 +51,7 @@ class SimArm:
         self._w = world
         self._arm = world.arm_model
         self._pstop = False
+        self.last_contact: ContactEvent | None = None
         sp = world.robot_cfg.speeds
         self._rot_speed, self._rot_acc = sp.joint_rad_s, sp.joint_acc_rad_s2
         self._limits = np.asarray(world.robot_cfg.arm.joint_limits)
@@ -244,6 +245,7 @@ class SimBase:
         sp = world.robot_cfg.speeds
         self._v, self._a = sp.base_m_s, sp.base_acc_m_s2
         self._wmax, self._alpha = sp.base_yaw_rad_s, world.world_cfg.sim.base_yaw_acc
+        self.last_contact: ContactEvent | None = None
 
     def pose(self) -> BasePose:
         x, y, yaw = self._w.data.qpos[self._w.base_qadr]

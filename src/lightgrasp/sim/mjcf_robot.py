@@ -58,8 +58,7 @@ PAD_HALF = (0.005, 0.011, 0.019)  # pad half sizes: closing x, across y, along z
 @dataclass(frozen=True)
 class GripperGeometry:
     tcp_z: float  # TCP along the tool z (m)
-    palm_bottom_z: float
-    finger_link_top_z: float
+    palm_bottom_z: float  # the palm ends (and the finger links start) here
 
 
 def _fmt(v: np.ndarray | tuple[float, ...]) -> str:
@@ -154,9 +153,7 @@ def _camera_xml(cfg: RobotConfig) -> str:
 
 def gripper_geometry(cfg: RobotConfig) -> GripperGeometry:
     tcp_z = cfg.frames.flange2tcp_xyz[2]
-    return GripperGeometry(
-        tcp_z=tcp_z, palm_bottom_z=tcp_z - 0.055, finger_link_top_z=tcp_z - 0.055
-    )
+    return GripperGeometry(tcp_z=tcp_z, palm_bottom_z=tcp_z - 0.055)
 
 
 def _finger_xml(name: str, sign: float, g: GripperGeometry) -> str:

@@ -92,7 +92,6 @@ def width_through(item: ItemSpec, point: np.ndarray, axis: int) -> float:
         c = np.asarray(part.pos)
         e = part_half_extent(part, R)
         if all(abs(p[k] - c[k]) <= e[k] for k in others):
-            # Refine with the exact support along the line for boxes (tape segments).
             lo = min(lo, c[axis] - e[axis])
             hi = max(hi, c[axis] + e[axis])
     return 0.0 if hi < lo else float(hi - lo)

@@ -336,7 +336,6 @@ class SimWorld:
         self, name: str, width: int = 480, height: int = 480, distance: float = 0.45
     ) -> np.ndarray:
         """RGB view of one item from the robot's side, slightly above."""
-        pos, _ = self.item_pose(name)
         lo, hi = self.item_bounds(name)
         cam = mujoco.MjvCamera()
         cam.type = mujoco.mjtCamera.mjCAMERA_FREE
@@ -344,7 +343,6 @@ class SimWorld:
         cam.distance = distance
         cam.azimuth = 0.0
         cam.elevation = -20.0
-        del pos
         return self.camera.render_free(cam, width, height)
 
     def close(self) -> None:
