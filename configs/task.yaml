@@ -9,16 +9,17 @@ perception:
 alignment:
   # After the far detection the base moves so that the item sits this far in front of
   # the arm base (x) and this far to its side (y): the paper's "designed distance".
-  designed_x_m: 0.60
+  designed_x_m: 0.68
   designed_y_m: 0.0
   # Near view: the camera is placed on the line of sight, this far from the item, with
   # the tool level and pointing at the shelf (paper: camera pitched 25 deg).
-  near_view_distance_m: 0.38
+  near_view_distance_m: 0.36
   max_alignment_error_m: 0.05   # far vs near estimate disagreeing more than this -> re-detect
 motion:
   pregrasp_distance_m: 0.10     # back-off along the approach before / after the grasp
   lift_height_m: 0.04           # lift off the board before retreating
   place_clearance_m: 0.008      # release this far above the table top
+  carry_clearance_m: 0.08       # item bottom above the table top while driving
   grip_force_n: 20.0            # paper: 20 N
   settle_s: 0.3
 retries:

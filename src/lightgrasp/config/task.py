@@ -33,6 +33,7 @@ class MotionConfig:
     pregrasp_distance_m: float
     lift_height_m: float
     place_clearance_m: float
+    carry_clearance_m: float
     grip_force_n: float
     settle_s: float
 
@@ -85,6 +86,7 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
         pregrasp_distance_m=m.number("pregrasp_distance_m", lo=0.0, hi=0.5),
         lift_height_m=m.number("lift_height_m", lo=0.0, hi=0.3),
         place_clearance_m=m.number("place_clearance_m", lo=0.0, hi=0.1),
+        carry_clearance_m=m.number("carry_clearance_m", 0.08, lo=0.0, hi=0.5),
         grip_force_n=m.number("grip_force_n", 20.0, lo=0.0, hi=2000.0),
         settle_s=m.number("settle_s", 0.3, lo=0.0, hi=10.0),
     )

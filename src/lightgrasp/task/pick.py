@@ -297,9 +297,11 @@ class PickAndPlace:
         # -- align the base to the designed distance ----------------------------------
         self._enter(result, State.ALIGN_BASE)
         goal = self._base_goal_for(far.P_world, self.site.shelf_yaw, a.designed_x_m, a.designed_y_m)
-        self._move_base(goal)
-        P_expected = transform_points(invert(self._arm2world()), far.P_world)
+        # Where the item will be in the arm frame once the base is there: put the arm in
+        # the near-view pose first (in free space), then drive up to the shelf.
+        P_expected = np.array([a.designed_x_m, a.designed_y_m, far.P_base[2]])
         self._move_j(self._ik(self.near_view_tcp(P_expected), self.arm.joint_positions()))
+        self._move_base(goal)
         # -- detect near and plan the grasp ------------------------------------------
         self._enter(result, State.DETECT_NEAR)
         near = self._detect_with_retries(result, item, near=True)
@@ -350,13 +352,20 @@ class PickAndPlace:
             retreat = lift.copy()
             retreat[2, 3] += m.pregrasp_distance_m
         self._move_l_tcp(retreat)
+        # Carry pose: pulled in towards the base and high enough that the item's bottom
+        # clears the table top by carry_clearance when the base arrives there.
+        h_grasp = float(self._tcp_world(grasp.tcp2base)[2] - self.site.board_top_z)
+        table_in_arm = self.site.table_top_z - float(self._arm2world()[2, 3])
         carry = retreat.copy()
-        carry[0, 3] = max(self.robot.envelope.x[0] + 0.02, carry[0, 3] - 0.10)
+        carry[0, 3] = max(self.robot.envelope.x[0] + 0.05, carry[0, 3] - 0.05)
+        carry[2, 3] = min(
+            max(carry[2, 3], table_in_arm + h_grasp + m.carry_clearance_m),
+            self.robot.envelope.z[1],
+        )
         self._move_l_tcp(carry)
         self._require_object("lift")
         # -- carry to the table -----------------------------------------------------------
         self._enter(result, State.CARRY)
-        h_grasp = float(self._tcp_world(grasp.tcp2base)[2] - self.site.board_top_z)
         slot = self.site.delivery_slots[self.next_slot % len(self.site.delivery_slots)]
         P_slot = np.array([slot[0], slot[1], self.site.table_top_z])
         place_goal = self._base_goal_for(P_slot, self.site.table_yaw, a.designed_x_m, 0.0)

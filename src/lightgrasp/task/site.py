@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lightgrasp.config.world import WorldConfig
 from lightgrasp.hardware.protocols import BasePose
 
 
@@ -29,3 +30,17 @@ class Site:
     @property
     def observe_q_array(self) -> np.ndarray:
         return np.asarray(self.observe_q, dtype=float)
+
+
+def site_from_world(world_cfg: WorldConfig) -> Site:
+    """The task's site map from ``configs/world.yaml`` (the same file the simulator uses)."""
+    r, t = world_cfg.robot, world_cfg.table
+    return Site(
+        start=BasePose(r.start.x, r.start.y, r.start.yaw),
+        shelf_yaw=world_cfg.shelf.facing_yaw,
+        board_top_z=world_cfg.shelf.grasp_board_top,
+        table_yaw=t.facing_yaw,
+        table_top_z=t.top_z,
+        delivery_slots=tuple(t.slots),
+        observe_q=tuple(r.observe_q),
+    )

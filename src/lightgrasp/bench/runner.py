@@ -1,0 +1,193 @@
+"""The Level 1-3 benchmark in simulation (paper section 2.5).
+
+Each trial builds a fresh simulated world with the shelf arranged from the trial seed,
+then the real task clears the shelf item by item (the operator's order: left to
+right). Success is decided from the simulator's state (``world.delivered``), never from
+the task's own belief. Results are rewritten atomically after every attempt, so an
+interrupted run leaves valid files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shlex
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from lightgrasp.bench.progress import progress_bar
+from lightgrasp.bench.records import AttemptRecord, BenchMeta, now_iso
+from lightgrasp.bench.report import load_results, write_results
+from lightgrasp.config.robot import RobotConfig
+from lightgrasp.config.task import TaskConfig
+from lightgrasp.errors import InputError
+from lightgrasp.io import atomic_writer
+from lightgrasp.kinematics import arm_from_config
+from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace, write_jsonl
+from lightgrasp.task.pick import AttemptResult
+from lightgrasp.task.site import Site, site_from_world
+
+
+@dataclass(frozen=True)
+class BenchOptions:
+    levels: tuple[int, ...]
+    trials: int
+    seed: int
+    perception: str
+    out_dir: Path
+    resume: bool = False
+    power_watts: float | None = None
+    items: tuple[str, ...] | None = None
+    show_progress: bool = True
+
+
+def trial_seed(seed: int, level: int, trial: int) -> int:
+    """The scene seed of one trial: distinct per level and trial, stable across runs."""
+    return int(seed) * 1000 + int(level) * 100 + int(trial)
+
+
+def _perceiver(name: str, task_cfg: TaskConfig) -> Any:
+    if name == "oracle":
+        return OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels)
+    if name == "model":
+        raise InputError(
+            "--perception model: no perception model is installed yet "
+            "(the detector and segmenter arrive with the models issue); use --perception oracle"
+        )
+    raise InputError(f"unknown perception {name!r}: expected oracle or model")
+
+
+def _record(level: int, trial: int, seed: int, res: AttemptResult, world: Any,
+            wall: float, motion: float, annotated: str | None) -> AttemptRecord:
+    delivered = bool(world.delivered(res.item))
+    outcome = res.outcome.value
+    reason = res.reason
+    if outcome == "delivered" and not delivered:
+        outcome = "dropped" if world.dropped(res.item) else "misplaced"
+        reason = "the task reported delivery but the item is not resting in the delivery zone"
+    grasp: dict[str, Any] = {}
+    if res.grasp is not None:
+        g = res.grasp
+        grasp = {
+            "command": [float(x) for x in g.command],
+            "object_width_m": float(g.object_width_m),
+            "opening_width_m": float(g.opening_width_m),
+            "roll_2d_deg": float(g.roll_2d_deg),
+            "roll_3d_deg": None if g.roll_3d_deg is None else float(g.roll_3d_deg),
+        }
+    return AttemptRecord(
+        level=level, trial=trial, item=res.item, seed=seed, success=delivered,
+        outcome=outcome if not delivered else "delivered", failure_reason="" if delivered
+        else reason, exec_time_s=res.exec_time_s,
+        perception_times_s=tuple(res.perception_times_s), motion_time_s=motion,
+        wall_time_s=wall, strategy=res.grasp.strategy if res.grasp else "",
+        posture=res.grasp.posture if res.grasp else "", grasp=grasp,
+        camera_side=res.camera_side or "left", annotated_image=annotated,
+        extra={"states": res.states},
+    )
+
+
+def _save_annotation(out_dir: Path, level: int, item: str, res: AttemptResult) -> str | None:
+    """The paper's figure 19/20 view: near frame with contour, PCA axes and grasp."""
+    if res.near is None:
+        return None
+    import cv2
+
+    from lightgrasp.perception import draw_pose, estimate_pose
+
+    near = res.near
+    try:
+        pose2d = estimate_pose(near.observation.mask)
+    except Exception:  # noqa: BLE001 - an annotation must never fail a run
+        return None
+    img = draw_pose(near.frame.rgb.copy(), pose2d, grasp=res.grasp,
+                    intrinsics=near.frame.intrinsics, cam2base=near.cam2base)
+    rel = Path("images") / f"level{level}_{item}.png"
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+    if ok:
+        with atomic_writer(out_dir / rel, "wb", encoding=None) as fh:
+            fh.write(buf.tobytes())
+        return str(rel)
+    return None
+
+
+def run_benchmark(
+    opts: BenchOptions,
+    *,
+    robot_cfg: RobotConfig,
+    task_cfg: TaskConfig,
+    world_cfg: Any,
+    catalogue: Any,
+    argv: list[str] | None = None,
+) -> dict[str, Any]:
+    """Run the benchmark; returns the summary dict written to ``results.json``."""
+    from lightgrasp.bench.hardware import hardware_report
+    from lightgrasp.sim import SimWorld, make_scene
+
+    perceiver = _perceiver(opts.perception, task_cfg)
+    out = opts.out_dir
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "logs").mkdir(exist_ok=True)
+    records: list[AttemptRecord] = []
+    done: set[tuple[int, int, str]] = set()
+    results_path = out / "results.json"
+    if opts.resume and results_path.is_file():
+        records, old_meta = load_results(results_path)
+        if old_meta.seed != opts.seed or old_meta.perception != opts.perception:
+            raise InputError(
+                f"--resume: {results_path} was made with seed {old_meta.seed} and perception "
+                f"{old_meta.perception}, not {opts.seed} / {opts.perception}"
+            )
+        done = {(r.level, r.trial, r.item) for r in records}
+    meta = BenchMeta(
+        command=shlex.join(["lightgrasp", *(argv if argv is not None else sys.argv[1:])]),
+        perception=opts.perception, seed=opts.seed, levels=opts.levels, trials=opts.trials,
+        started=now_iso(), hardware=hardware_report(), power_watts=opts.power_watts,
+    )
+    masses = {item.name: item.mass_kg * 1000.0 for item in catalogue.items}
+    arm_model = arm_from_config(robot_cfg.arm)
+    site: Site = site_from_world(world_cfg)
+
+    plan: list[tuple[int, int, Any]] = []
+    for level in opts.levels:
+        for trial in range(1, opts.trials + 1):
+            seed = trial_seed(opts.seed, level, trial)
+            scene = make_scene(level, seed, catalogue, world_cfg, items=opts.items)
+            plan.append((level, trial, scene))
+    total = sum(len(s.items) for _, _, s in plan)
+    with progress_bar(total, "benchmark", enabled=opts.show_progress) as bar:
+        for level, trial, scene in plan:
+            order = [p.name for p in scene.items]  # left to right
+            todo = [n for n in order if (level, trial, n) not in done]
+            if not todo:
+                bar.advance(len(order))
+                continue
+            if len(todo) != len(order):
+                # a partially finished trial is re-run from its start: same seed, same scene
+                records = [r for r in records if (r.level, r.trial) != (level, trial)]
+            world = SimWorld(robot_cfg, world_cfg, catalogue, scene, q_init=site.observe_q_array)
+            log = EventLog(clock=lambda w=world: w.sim_time)
+            gated = GatedArm(world.arm, robot_cfg, arm_model, log)
+            task = PickAndPlace(
+                arm=gated, gripper=world.gripper, base=world.base, camera=world.camera,
+                perceiver=perceiver, robot_cfg=robot_cfg, arm_model=arm_model,
+                task_cfg=task_cfg, site=site, log=log,
+            )
+            for name in order:
+                t0, s0 = time.perf_counter(), world.sim_time
+                res = task.run_item(name)
+                wall, motion = time.perf_counter() - t0, world.sim_time - s0
+                ann = _save_annotation(out, level, name, res) if trial == 1 else None
+                rec = _record(level, trial, scene.seed, res, world, wall, motion, ann)
+                records.append(rec)
+                bar.update(f"L{level} t{trial} {name}: {rec.outcome}")
+                bar.advance()
+                write_results(out, records, meta, item_masses_g=masses, plots=False)
+            write_jsonl(out / "logs" / f"level{level}_trial{trial}.jsonl", log.events)
+    meta = dataclasses.replace(meta, finished=now_iso())
+    paths = write_results(out, records, meta, item_masses_g=masses, plots=True)
+    data = json.loads(Path(paths["json"]).read_text())
+    return data

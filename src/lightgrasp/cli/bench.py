@@ -1,0 +1,120 @@
+"""``lightgrasp bench``: the Level 1-3 pick-and-pack benchmark in simulation."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from lightgrasp.errors import InputError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "bench",
+        help="run the Level 1-3 pick-and-pack benchmark in simulation",
+        description="Run the paper's grocery benchmark (section 2.5) in the MuJoCo "
+        "simulation: each trial re-arranges the shelf from the seed and the robot clears "
+        "it; success is decided from the simulator's state. Writes results.json, "
+        "results.md, results.csv, a plot and annotated grasp images to --out.",
+    )
+    p.add_argument("--level", default="1", help="1, 2, 3 or all (default: 1)")
+    p.add_argument("--trials", type=int, default=5, help="trials per level (default: 5)")
+    p.add_argument("--seed", type=int, default=0, help="base seed (default: 0)")
+    p.add_argument("--perception", default="oracle", choices=("oracle", "model"),
+                   help="oracle: ground-truth masks from the simulator; model: detector + "
+                   "segmenter (default: oracle)")
+    p.add_argument("--items", default=None,
+                   help="comma-separated subset of the level's items (default: all)")
+    p.add_argument("--out", type=Path, default=Path("runs/bench"),
+                   help="output directory (default: runs/bench)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted run in --out with the same seed")
+    p.add_argument("--power-watts", type=float, default=None,
+                   help="declared power draw for CSR when the machine exposes none")
+    p.add_argument("--config", type=Path, default=None, help="robot YAML (default: shipped)")
+    p.add_argument("--task-config", type=Path, default=None, help="task YAML")
+    p.add_argument("--world", type=Path, default=None, help="world / site YAML")
+    p.add_argument("--catalogue", type=Path, default=None, help="items YAML")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def parse_levels(text: str) -> tuple[int, ...]:
+    if text == "all":
+        return (1, 2, 3)
+    try:
+        levels = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise InputError(f"--level must be 1, 2, 3, a comma list or all, got {text!r}") from None
+    bad = [lv for lv in levels if lv not in (1, 2, 3)]
+    if bad or not levels:
+        raise InputError(f"--level must be 1, 2, 3, a comma list or all, got {text!r}")
+    return levels
+
+
+def run(args: argparse.Namespace) -> int:
+    from lightgrasp.config.items import load_item_catalogue
+    from lightgrasp.config.robot import load_robot_config
+    from lightgrasp.config.task import load_task_config
+    from lightgrasp.config.world import load_world_config
+
+    levels = parse_levels(args.level)
+    if args.trials < 1:
+        raise InputError(f"--trials must be >= 1, got {args.trials}")
+    if args.seed < 0:
+        raise InputError(f"--seed must be >= 0, got {args.seed}")
+    if args.power_watts is not None and not args.power_watts > 0:
+        raise InputError(f"--power-watts must be > 0, got {args.power_watts}")
+    robot_cfg = load_robot_config(args.config)
+    task_cfg = load_task_config(args.task_config)
+    world_cfg = load_world_config(args.world)
+    catalogue = load_item_catalogue(args.catalogue)
+    items = None
+    if args.items:
+        items = tuple(s.strip() for s in args.items.split(",") if s.strip())
+        for name in items:
+            catalogue.get(name)  # unknown names -> InputError
+        if len(levels) != 1:
+            raise InputError("--items needs exactly one --level")
+    if args.perception == "model":
+        raise InputError(
+            "--perception model: no perception model is installed yet; "
+            "use --perception oracle"
+        )
+    from lightgrasp.bench.runner import BenchOptions, run_benchmark
+
+    opts = BenchOptions(
+        levels=levels, trials=args.trials, seed=args.seed, perception=args.perception,
+        out_dir=args.out, resume=args.resume, power_watts=args.power_watts, items=items,
+        show_progress=not args.no_progress and not args.json,
+    )
+    data = run_benchmark(opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg,
+                         catalogue=catalogue)
+    summary = data.get("summary", {})
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print_summary(data, args.out)
+    return 0
+
+
+def _print_summary(data: dict, out: Path) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="lightgrasp benchmark")
+    for col in ("level", "item", "success", "mean exec time (ms)", "failures"):
+        table.add_column(col)
+    for lv, level in sorted(data.get("levels", {}).items()):
+        for name, item in level.get("items", {}).items():
+            s = item.get("summary", {})
+            t = s.get("exec_time_s", {}).get("mean")
+            fails = ", ".join(f"{k} x{v}" for k, v in s.get("failure_reasons", {}).items())
+            table.add_row(str(lv), name, f"{s.get('successes', 0)}/{s.get('attempts', 0)}",
+                          "-" if t is None else f"{t * 1000:.1f}", fails)
+        ls = level.get("summary", {})
+        table.add_row(str(lv), "[b]all[/b]", f"{ls.get('success_rate', 0) * 100:.0f} %", "", "")
+    Console().print(table)
+    print(f"results written to {out}/results.json, results.md, results.csv")
