@@ -89,10 +89,14 @@ def draw_pose(
         )
     cv2.circle(out, _pt(c), 4, BLUE, -1, cv2.LINE_AA)
     cv2.circle(out, _pt(pose2d.enhanced_point), 4, RED, -1, cv2.LINE_AA)
+    font, scale = cv2.FONT_HERSHEY_SIMPLEX, 0.42
+    (tw, th), base = cv2.getTextSize(label, font, scale, 1)
     x, y, _, _ = pose2d.bbox
-    org = (max(x, 2), max(y - 6, 14))
-    cv2.putText(out, label, org, cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 3, cv2.LINE_AA)
-    cv2.putText(out, label, org, cv2.FONT_HERSHEY_SIMPLEX, 0.45, TEXT, 1, cv2.LINE_AA)
+    h, w = out.shape[:2]
+    x0 = int(np.clip(x, 0, max(w - tw - 4, 0)))
+    y0 = int(np.clip(y - 6, th + 4, h - base - 2))
+    cv2.rectangle(out, (x0 - 2, y0 - th - 3), (x0 + tw + 2, y0 + base), (0, 0, 0), -1)
+    cv2.putText(out, label, (x0, y0), font, scale, TEXT, 1, cv2.LINE_AA)
     return out[:, :, ::-1].copy() if order == "rgb" else out
 
 

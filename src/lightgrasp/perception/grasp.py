@@ -72,7 +72,7 @@ class Grasp:
     roll_source: str  # "3d" | "2d" | "prior"
     pose2d: ObjectPose2D
     posture_result: PostureResult | None  # None when the posture was given
-    finger_boxes_base: np.ndarray  # (2, 8, 3) clearance boxes' corners
+    finger_boxes_base: np.ndarray  # (2, 8, 3) corners of the fingers' clearance boxes
     finger_boxes_px: np.ndarray | None  # (2, 8, 2) projected, None if behind the camera
     rejected: tuple[str, ...] = ()  # candidates tried before this one, with reasons
     notes: tuple[str, ...] = ()
@@ -264,7 +264,15 @@ def plan_grasp(
     tcp2base = make_transform(R, chosen.tcp)
     pre = tcp2base.copy()
     pre[:3, 3] -= pregrasp_distance * R[:, 2]
-    boxes = np.stack([gg.box_corners(lo, hi) @ R.T + chosen.tcp for lo, hi in chosen.boxes])
+    pads = gg.finger_boxes(  # the clearance boxes at the grasp, without the approach path
+        chosen.opening,
+        chosen.width,
+        finger_width=setup.fw,
+        finger_thickness=setup.ft,
+        finger_depth=setup.fd,
+        clearance=setup.clearance,
+    )
+    boxes = np.stack([gg.box_corners(lo, hi) @ R.T + chosen.tcp for lo, hi in pads])
     boxes_px = gg.project_boxes(boxes, intrinsics, c2b)
     uv = gg.project_boxes(np.tile(chosen.surface, (1, 8, 1)), intrinsics, c2b)
     grasp_px = (float(uv[0, 0, 0]), float(uv[0, 0, 1])) if uv is not None else pose2d.centroid

@@ -6,126 +6,25 @@ sorted by S once per frame, so a slab of finger width around a grasp line is a s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from lightgrasp.config.robot import GripperConfig
-from lightgrasp.geometry import CameraIntrinsics
 from lightgrasp.perception import grasp_geometry as gg
-from lightgrasp.perception.points import ObjectPoints
+from lightgrasp.perception.grasp_setup import (
+    HIDDEN_COS,
+    MIN_OBSTACLE_HITS,
+    MIN_PINCH_M,
+    MIN_SLAB_POINTS,
+    SELF_MARGIN_M,
+    TOP_BAND_M,
+    Candidate,
+    Evaluation,
+    Setup,
+    crest,
+)
 
-MIN_SLAB_POINTS = 5
-MIN_OBSTACLE_HITS = 3
-HIDDEN_COS = 0.3  # |closing . view| above this: the far side is partly hidden
-TOP_BAND_M = 0.005  # points this close to the top locate the object's middle (its crest)
-MIN_CURVATURE = 5.0  # 1/m: a top profile z = a w^2 + ... with a < -this is a crest
-
-
-def crest(w: np.ndarray, z: np.ndarray) -> float | None:
-    """Where the top profile z(w) peaks: the vertex of a fitted parabola when the top is
-    curved (a can lying, an egg), else the middle of w's range (a flat top seen whole)."""
-    if w.size < 3:
-        return None
-    if w.size >= 6 and float(np.ptp(w)) > 1e-3:
-        wc = w - w.mean()
-        a, b, _ = np.polyfit(wc, z, 2)
-        if a < -MIN_CURVATURE:
-            v = float(-b / (2.0 * a) + w.mean())
-            if w.min() - np.ptp(w) <= v <= w.max() + np.ptp(w):
-                return v
-    return 0.5 * float(w.min() + w.max())
-
-
-@dataclass(frozen=True, eq=False)
-class Setup:
-    """Everything a search needs, computed once per plan."""
-
-    P: np.ndarray  # (N, 3) object points, base frame
-    P_c: np.ndarray  # centroid's 3-D point
-    z_top: float
-    z_bottom: float
-    top_band: np.ndarray  # (N,) bool: points near the top
-    top_visible: bool  # camera above the object's top: its top face is in view
-    view_h: np.ndarray  # horizontal viewing direction (3,)
-    fw: float
-    ft: float
-    fd: float
-    clearance: float
-    stroke: float
-    ob_pts: np.ndarray  # (M, 3) obstacle points with depth
-    ob_px: np.ndarray  # (K, 2) obstacle pixels without depth
-    intrinsics: CameraIntrinsics
-    cam2base: np.ndarray
-    sweep: float
-    step: float
-
-    @property
-    def max_width(self) -> float:
-        return self.stroke - 2.0 * self.clearance
-
-    @classmethod
-    def build(
-        cls,
-        pts: ObjectPoints,
-        P_c: np.ndarray,
-        gripper: GripperConfig,
-        ob_pts: np.ndarray,
-        ob_px: np.ndarray,
-        intrinsics: CameraIntrinsics,
-        cam2base: np.ndarray,
-        sweep: float,
-        step: float,
-    ) -> Setup:
-        P = pts.P_base
-        z_bottom, z_top = gg.quantiles(P[:, 2], (0.01, 0.99))
-        view = P_c - pts.camera_base
-        view_h = np.array([view[0], view[1], 0.0])
-        view_h = view_h / np.linalg.norm(view_h) if np.linalg.norm(view_h) > 1e-9 else view_h
-        return cls(
-            P=P,
-            P_c=P_c,
-            z_top=z_top,
-            z_bottom=z_bottom,
-            top_band=P[:, 2] >= z_top - TOP_BAND_M,
-            top_visible=bool(pts.camera_base[2] > z_top + 0.02),
-            view_h=view_h,
-            fw=gripper.finger_width_mm / 1000.0,
-            ft=gripper.finger_thickness_mm / 1000.0,
-            fd=gripper.finger_depth_mm / 1000.0,
-            clearance=gripper.clearance_mm / 1000.0,
-            stroke=gripper.stroke_mm[1] / 1000.0,
-            ob_pts=ob_pts,
-            ob_px=ob_px,
-            intrinsics=intrinsics,
-            cam2base=cam2base,
-            sweep=sweep,
-            step=step,
-        )
-
-
-@dataclass(frozen=True, eq=False)
-class Candidate:
-    strategy: str
-    R: np.ndarray  # grasp frame: columns closing, slab axis, approach
-    kind: str  # "front" | "top"
-    s: float  # slab centre along R[:, 1]
-    offset: float  # s relative to the centroid (m), for messages
-    segment: tuple[float, float] | None = None  # W range of a rim segment
-
-
-@dataclass(frozen=True, eq=False)
-class Evaluation:
-    candidate: Candidate
-    ok: bool
-    reason: str = ""
-    failure: str = ""  # "points" | "width" | "collision" | ""
-    width: float = float("nan")
-    opening: float = float("nan")
-    tcp: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    surface: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    boxes: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
-    notes: tuple[str, ...] = ()
+__all__ = ["Candidate", "Evaluation", "GraspSearch", "Setup"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,6 +32,7 @@ class _Frame:
     W: np.ndarray
     S: np.ndarray
     D: np.ndarray
+    WSD: np.ndarray  # (N, 3) the three above side by side
     Z: np.ndarray
     top: np.ndarray  # bool, sorted like S
     s_range: tuple[float, float]
@@ -157,14 +57,30 @@ class GraspSearch:
             c = c[order]
             lo, hi = gg.quantiles(c[:, 1], (0.01, 0.99))
             self._frames[key] = _Frame(
-                c[:, 0],
-                c[:, 1],
-                c[:, 2],
-                st.P[order, 2],
-                st.top_band[order],
-                (float(lo), float(hi)),
+                c[:, 0], c[:, 1], c[:, 2], c, st.P[order, 2], st.top_band[order], (lo, hi)
             )
         return self._frames[key]
+
+    def _self_hits(self, c: Candidate, fr: _Frame, tcp: np.ndarray, opening: float) -> int:
+        """Object points inside the fingers' own volume (+ a small margin) on the way in:
+        a bottle's shoulder under the pads, the body below a neck."""
+        st = self.setup
+        m = SELF_MARGIN_M
+        boxes = gg.finger_boxes(
+            opening,
+            opening,
+            finger_width=st.fw,
+            finger_thickness=st.ft,
+            finger_depth=st.fd,
+            clearance=m,
+            sweep=st.sweep,
+        )
+        hw = st.fw / 2.0 + m
+        i0, i1 = np.searchsorted(fr.S, [c.s - hw, c.s + hw])
+        if i1 <= i0:
+            return 0
+        rel = fr.WSD[i0:i1] - c.R.T @ tcp
+        return gg.count_in_boxes(rel, boxes)
 
     def _top_half_depth(self, R: np.ndarray) -> float | None:
         """Half the object's depth along R's approach from its top face (None: not seen)."""
@@ -275,6 +191,13 @@ class GraspSearch:
         if c.kind == "top":
             local_top = gg.quantiles(Z, (0.99,))[0]
             depth_in = min(0.6 * st.fd, 0.5 * max(local_top - st.z_bottom, 0.0))
+            if depth_in < MIN_PINCH_M:
+                return Evaluation(
+                    c,
+                    False,
+                    f"{where}: too flat to pinch ({2 * depth_in * 1000:.0f} mm high)",
+                    "flat",
+                )
             front, d_tcp = -local_top, -local_top + depth_in
             band = Z >= local_top - TOP_BAND_M
             top_w, top_z = W[band], Z[band]
@@ -298,7 +221,7 @@ class GraspSearch:
                 half = 0.5 * min(width, 0.06)
                 notes.append("top face not in view: thickness assumed min(width, 60 mm)")
             edge = (W <= w_lo + 0.003) | (W >= w_hi - 0.003)
-            half = max(half, float(np.median(D[edge])) - front, 0.005)
+            half = max(half, gg.quantiles(D[edge], (0.5,))[0] - front, 0.005)
             d_tcp = front + half
         width = w_hi - w_lo
         if width > st.max_width:
@@ -322,6 +245,15 @@ class GraspSearch:
             clearance=st.clearance,
             sweep=st.sweep,
         )
+        own = self._self_hits(c, fr, tcp, opening)
+        if own >= MIN_OBSTACLE_HITS:
+            return Evaluation(
+                c,
+                False,
+                f"{where}: a finger would hit a wider part of the object ({own} points)",
+                "self",
+                width=width,
+            )
         hits = 0
         if st.ob_pts.size:
             ob = self._obstacles_in(c.R)  # sorted by S: slice the finger boxes' S range
@@ -366,6 +298,12 @@ class GraspSearch:
             n_col = sum(e.failure == "collision" for e in evs)
             if n_col:
                 parts.append(f"{n_col} hit a neighbouring object")
+            n_self = sum(e.failure == "self" for e in evs)
+            if n_self:
+                parts.append(f"{n_self} would hit a wider part of the object")
+            n_flat = sum(e.failure == "flat" for e in evs)
+            if n_flat:
+                parts.append(f"{n_flat} too flat to pinch")
             n_pts = sum(e.failure == "points" for e in evs)
             if n_pts:
                 parts.append(f"{n_pts} without depth points")
