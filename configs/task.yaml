@@ -11,6 +11,7 @@ alignment:
   # the arm base (x) and this far to its side (y): the paper's "designed distance".
   designed_x_m: 0.68
   designed_y_m: 0.0
+  place_x_m: 0.68               # the delivery slot this far in front of the arm base
   # Near view: the camera is placed on the line of sight, this far from the item, with
   # the tool level and pointing at the shelf (paper: camera pitched 25 deg).
   near_view_distance_m: 0.36

@@ -12,10 +12,10 @@ shelf:
   board_thickness: 0.02
   # z of each board's top surface; grasp_board indexes this list. The grasp board is
   # reachable with the TCP level (arm base z 0.31 m, envelope z [-0.15, 0.60]) and has
-  # 0.68 m headroom below the next board for top grasps.
-  board_tops: [0.10, 0.45, 1.15]
+  # 0.93 m headroom below the next board: a top grasp needs the UR wrist above the item.
+  board_tops: [0.10, 0.45, 1.40]
   grasp_board: 1
-  height: 1.20            # side and back panels
+  height: 1.45            # side and back panels
   color: "#b98a5a"
   # Where the scene generator puts the items (on the grasp board, left to right as the
   # robot sees them, i.e. from +y to -y).
@@ -34,7 +34,7 @@ table:
   center_y: 0.0
   size_x: 0.80
   size_y: 1.20
-  height: 0.60            # top surface z
+  height: 0.45            # top surface z (level with the grasp board)
   color: "#8c8c8c"
   # Delivery zone on the table top (world x/y intervals), marked green in the scene.
   zone_x: [-1.46, -1.22]

@@ -24,6 +24,7 @@ class TaskPerceptionConfig:
 class AlignmentConfig:
     designed_x_m: float
     designed_y_m: float
+    place_x_m: float
     near_view_distance_m: float
     max_alignment_error_m: float
 
@@ -77,6 +78,7 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
     alignment = AlignmentConfig(
         designed_x_m=a.number("designed_x_m", lo=0.0, hi=2.0),
         designed_y_m=a.number("designed_y_m", 0.0, lo=-1.0, hi=1.0),
+        place_x_m=a.number("place_x_m", 0.60, lo=0.0, hi=2.0),
         near_view_distance_m=a.number("near_view_distance_m", lo=0.1, hi=2.0),
         max_alignment_error_m=a.number("max_alignment_error_m", 0.05, lo=0.001, hi=1.0),
     )

@@ -368,7 +368,7 @@ class PickAndPlace:
         self._enter(result, State.CARRY)
         slot = self.site.delivery_slots[self.next_slot % len(self.site.delivery_slots)]
         P_slot = np.array([slot[0], slot[1], self.site.table_top_z])
-        place_goal = self._base_goal_for(P_slot, self.site.table_yaw, a.designed_x_m, 0.0)
+        place_goal = self._base_goal_for(P_slot, self.site.table_yaw, a.place_x_m, 0.0)
         self._move_base(place_goal)
         self._require_object("carry")
         # -- place --------------------------------------------------------------------------
