@@ -47,7 +47,10 @@ gripper:
   finger_width_mm: 22.0       # pad extent across the approach, along the closing plane
   finger_thickness_mm: 10.0   # pad thickness along the closing direction
   finger_depth_mm: 38.0       # pad length along the approach direction
-  clearance_mm: 10.0          # free space wanted around each finger (enhanced box)
+  clearance_mm: 5.0           # free space wanted around each finger (enhanced box)
+  palm_width_mm: 92.0         # gripper body along the closing direction
+  palm_height_mm: 64.0        # gripper body across the closing direction
+  palm_setback_mm: 55.0       # TCP -> front face of the gripper body, along the approach
 
 speeds:
   linear_m_s: 0.25

@@ -56,6 +56,9 @@ class GripperConfig:
     finger_thickness_mm: float
     finger_depth_mm: float
     clearance_mm: float
+    palm_width_mm: float = 92.0  # gripper body, along the closing direction
+    palm_height_mm: float = 64.0  # gripper body, across the closing direction
+    palm_setback_mm: float = 55.0  # from the TCP back to the body's front face
 
     @property
     def max_opening_m(self) -> float:
@@ -180,6 +183,9 @@ def robot_config_from_dict(data: dict[str, Any], *, source: str = "robot config"
         finger_thickness_mm=g.number("finger_thickness_mm", lo=1.0, hi=100.0),
         finger_depth_mm=g.number("finger_depth_mm", lo=1.0, hi=200.0),
         clearance_mm=g.number("clearance_mm", lo=0.0, hi=100.0),
+        palm_width_mm=g.number("palm_width_mm", 92.0, lo=1.0, hi=500.0),
+        palm_height_mm=g.number("palm_height_mm", 64.0, lo=1.0, hi=500.0),
+        palm_setback_mm=g.number("palm_setback_mm", 55.0, lo=0.0, hi=500.0),
     )
     g.done()
 

@@ -234,6 +234,19 @@ class GraspSearch:
             )
         w_mid = 0.5 * (w_lo + w_hi)
         tcp = c.R @ np.array([w_mid, c.s, d_tcp])
+        if c.kind != "top":
+            # The fingers and the gripper body behind them must clear the surface the
+            # object stands on (the shelf board): its lowest point is the support.
+            low = self._lowest_gripper_z(c.R, tcp)
+            if low < st.z_bottom + st.support_margin:
+                return Evaluation(
+                    c,
+                    False,
+                    f"{where}: the gripper would touch the support "
+                    f"({(st.z_bottom + st.support_margin - low) * 1000:.0f} mm too low)",
+                    "support",
+                    width=width,
+                )
         surface = c.R @ np.array([w_mid, c.s, front])
         opening = min(width + 2.0 * st.clearance, st.stroke)
         boxes = gg.finger_boxes(
@@ -277,6 +290,15 @@ class GraspSearch:
                 width=width,
             )
         return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+
+    def _lowest_gripper_z(self, R: np.ndarray, tcp: np.ndarray) -> float:
+        """Lowest base-frame z of the finger pads and the gripper body at ``tcp``."""
+        st = self.setup
+        half_s = max(st.fw / 2.0, st.palm_half_s if st.palm_setback < st.fd + 0.03 else 0.0)
+        # corners across the slab axis (S) at the TCP and at the body's front face
+        z = [float((tcp + R[:, 1] * sgn * h)[2]) for sgn in (-1.0, 1.0)
+             for h in (st.fw / 2.0, half_s)]
+        return min(z)
 
     def summary(self, rejected: list[str]) -> list[str]:
         """Compact reasons: one line per strategy group (rejected candidates only)."""

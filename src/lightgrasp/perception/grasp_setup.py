@@ -57,6 +57,9 @@ class Setup:
     cam2base: np.ndarray
     sweep: float
     step: float
+    palm_half_s: float = 0.032  # gripper body half extent across the closing direction
+    palm_setback: float = 0.055
+    support_margin: float = 0.006  # the gripper stays this far above the object's bottom
 
     @property
     def max_width(self) -> float:
@@ -99,6 +102,8 @@ class Setup:
             cam2base=cam2base,
             sweep=sweep,
             step=step,
+            palm_half_s=gripper.palm_height_mm / 2000.0,
+            palm_setback=gripper.palm_setback_mm / 1000.0,
         )
 
 

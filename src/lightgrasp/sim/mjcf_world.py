@@ -166,7 +166,9 @@ def _item_xml(
             materials.append("")
         if part.collide:
             fr = part.friction if part.friction is not None else spec.friction
-            cls = f'{_ITEM} mass="{mass:.8g}" friction="{fr} 0.005 0.0001" condim="4"'
+            # condim 6: sliding, torsional and rolling friction (a lying bottle on a real
+            # table does not roll away on its own; without rolling friction it does here)
+            cls = f'{_ITEM} mass="{mass:.8g}" friction="{fr} 0.005 0.001" condim="6"'
         else:
             cls = f'{_VISUAL} mass="0"'
         geoms.append(
