@@ -68,3 +68,5 @@ camera:
   fovy_deg: 70.0
   baseline_m: 0.12
   depth_range_m: [0.3, 20.0]
+  housing_mm: [175.0, 32.0, 30.0]   # the grasp planner keeps it clear of neighbours
+  housing_back_mm: 18.0

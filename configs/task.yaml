@@ -5,7 +5,7 @@ perception:
   detector_confidence: 0.7      # paper: YOLO11n threshold
   segmenter_confidence: 0.6     # paper: FastSAM threshold
   posture_method: depth         # depth (ours) | paper (centroid-enhanced point distance)
-  min_mask_pixels: 150          # smaller masks count as "not detected"
+  min_mask_pixels: 60           # smaller masks count as "not detected" (egg at 1.1 m: ~135 px)
 alignment:
   # After the far detection the base moves so that the item sits this far in front of
   # the arm base (x) and this far to its side (y): the paper's "designed distance".

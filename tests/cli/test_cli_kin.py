@@ -110,4 +110,5 @@ def test_main_dispatches_kin_commands(capsys: pytest.CaptureFixture[str]) -> Non
     assert main_mod.main(["ik", "3", "0", "0", "0", "0", "0"]) == 2
     assert "no IK solution" in capsys.readouterr().err
     assert main_mod.main(["fk", *map(str, Q), "--deg"]) == 0
-    assert math.isfinite(float(capsys.readouterr().out.split("[")[2].split(",")[0]))
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("flange pose"))
+    assert math.isfinite(float(line.split(": [")[1].split(",")[0]))

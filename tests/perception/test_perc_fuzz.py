@@ -109,7 +109,8 @@ def test_fuzz_mask_pose_grasp(
         assert np.all(np.isfinite(arr))
     for val in (g.opening_width_m, g.object_width_m, g.roll_2d_deg, g.roll_deg):
         assert np.isfinite(val)
-    assert 0.0 <= g.object_width_m <= 0.065 + 1e-9
+    max_w = (GRIPPER.stroke_mm[1] - 2 * GRIPPER.clearance_mm) / 1000.0
+    assert 0.0 <= g.object_width_m <= max_w + 1e-9
     assert g.opening_width_m <= 0.085 + 1e-12
     assert g.strategy in ("centroid", "shifted_along_axis", "rotated_90", "top")
     draw_pose(np.zeros((H, W), np.uint8), pose, grasp=g, intrinsics=K, cam2base=cam2base)

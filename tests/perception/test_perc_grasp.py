@@ -13,7 +13,7 @@ from lightgrasp.perception import plan_grasp
 from lightgrasp.perception.synthetic import SHELF_TOP_Z, Box, Cylinder, shelf_scene
 
 GRIPPER = load_robot_config().gripper
-MAX_W = (GRIPPER.stroke_mm[1] - 2 * GRIPPER.clearance_mm) / 1000.0  # 0.065
+MAX_W = (GRIPPER.stroke_mm[1] - 2 * GRIPPER.clearance_mm) / 1000.0  # 0.075 with 5 mm clearance
 Z0 = SHELF_TOP_Z
 CAN = Cylinder((0.55, 0.0, Z0 + 0.061), 0.033, 0.122)  # soup can, 66 x 122 mm
 
@@ -36,7 +36,8 @@ def _check_frame(g):
     assert np.allclose(pose_to_matrix(g.command), g.tcp2base, atol=1e-9)
     assert np.allclose(g.pregrasp_tcp2base[:3, 3], g.tcp2base[:3, 3] - 0.10 * g.approach)
     assert np.allclose(g.pregrasp_tcp2base[:3, :3], R)
-    assert g.opening_width_m == pytest.approx(min(g.object_width_m + 0.020, 0.085))
+    clear = 2 * GRIPPER.clearance_mm / 1000.0
+    assert g.opening_width_m == pytest.approx(min(g.object_width_m + clear, 0.085))
     assert g.object_width_m <= MAX_W + 1e-12
     assert g.finger_boxes_base.shape == (2, 8, 3)
     assert g.finger_boxes_px is not None and g.finger_boxes_px.shape == (2, 8, 2)

@@ -94,8 +94,11 @@ def test_capture_rgb_depth_segmentation_align(world: SimWorld) -> None:
     gt = frame.ground_truth
     assert gt is not None and gt.instance_ids.dtype == np.int32
     assert set(gt.names.values()) == set(world.item_names())
-    # the sky is background: NaN depth and id 0
-    assert np.isnan(frame.depth[0]).all() and (gt.instance_ids[0] == 0).all()
+    # what sees nothing (the far clip) is NaN, everything else is in the sensor's range
+    valid = ~np.isnan(frame.depth)
+    assert (~valid).any() and valid.any()
+    assert (frame.depth[valid] >= 0.3).all() and (frame.depth[valid] <= 20.0).all()
+    assert (gt.instance_ids[~valid] == 0).all()
     # every item is visible from the start pose and lies where the kinematics project it
     q, bp = world.arm.joint_positions(), world.base.pose()
     world2cam = invert(camera2world(q, bp, ROBOT, "left"))

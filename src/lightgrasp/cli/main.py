@@ -60,6 +60,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except LightgraspError as exc:
         print(f"lightgrasp {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. piped into head: not an error of ours
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print(f"lightgrasp {args.command}: interrupted", file=sys.stderr)
         return 130

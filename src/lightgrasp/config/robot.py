@@ -84,6 +84,10 @@ class CameraConfig:
     fovy_deg: float
     baseline_m: float
     depth_range_m: tuple[float, float]
+    # housing box (x along the baseline, y, z along the optical axis), centred between
+    # the two sensors and housing_back_mm behind them
+    housing_mm: tuple[float, float, float] = (175.0, 32.0, 30.0)
+    housing_back_mm: float = 18.0
 
 
 @dataclass(frozen=True)
@@ -209,6 +213,8 @@ def robot_config_from_dict(data: dict[str, Any], *, source: str = "robot config"
         fovy_deg=c.number("fovy_deg", lo=1.0, hi=179.0),
         baseline_m=c.number("baseline_m", lo=0.0, hi=1.0),
         depth_range_m=c.interval("depth_range_m", lo=0.0, hi=100.0),
+        housing_mm=c.numbers("housing_mm", [175.0, 32.0, 30.0], length=3, lo=1.0, hi=1000.0),
+        housing_back_mm=c.number("housing_back_mm", 18.0, lo=-500.0, hi=500.0),
     )
     c.done()
     top.done()

@@ -35,7 +35,14 @@ from lightgrasp.kinematics.frames import (
     tcp2base,
     tool2camera,
 )
-from lightgrasp.kinematics.ik import POSE_TOL, inverse, inverse_all, is_reachable, wrap_to_pi
+from lightgrasp.kinematics.ik import (
+    POSE_TOL,
+    elbow_up,
+    inverse,
+    inverse_all,
+    is_reachable,
+    wrap_to_pi,
+)
 
 __all__ = [
     "POSE_TOL",
@@ -52,6 +59,7 @@ __all__ = [
     "check_joints",
     "dh_forward",
     "dh_forward_all",
+    "elbow_up",
     "flange2base_for_tcp",
     "flange2tcp",
     "forward",

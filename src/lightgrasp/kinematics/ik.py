@@ -303,13 +303,37 @@ def inverse_all(
     return Q
 
 
-def inverse(flange2base: np.ndarray, q_near: np.ndarray, arm: ArmModel = UR16E) -> np.ndarray:
+def elbow_up(q: np.ndarray, arm: ArmModel = UR16E) -> bool:
+    """True when the elbow is above the shoulder -> wrist line and the upper arm leans
+    towards the wrist (the "front shoulder, elbow up" family the task keeps to)."""
+    from lightgrasp.kinematics.arm import forward_all
+
+    F = forward_all(np.asarray(q, dtype=float), arm)
+    shoulder, elbow, wrist = F[1][:3, 3], F[2][:3, 3], F[3][:3, 3]
+    sw = wrist - shoulder
+    t = float(np.dot(elbow - shoulder, sw) / max(float(np.dot(sw, sw)), 1e-12))
+    on_line = shoulder + t * sw
+    up = elbow[2] > on_line[2]
+    front = float(np.dot((elbow - shoulder)[:2], sw[:2])) >= 0.0
+    return bool(up and front)
+
+
+def inverse(
+    flange2base: np.ndarray,
+    q_near: np.ndarray,
+    arm: ArmModel = UR16E,
+    *,
+    prefer_elbow_up: bool = False,
+) -> np.ndarray:
     """The solution closest to ``q_near`` (6,), like the UR controller's q-near IK.
 
     Each joint of each closed-form solution is shifted by the multiple of 2pi that
     brings it closest to ``q_near`` while staying inside the joint limits; the solution
     with the smallest Euclidean joint distance wins. At a wrist singularity joint 6
-    keeps ``q_near``'s value where the elbow allows it. Raises :class:`NoSolutionError`.
+    keeps ``q_near``'s value where the elbow allows it. ``prefer_elbow_up`` first keeps
+    only the solutions of :func:`elbow_up` when there are any (a task-level choice of
+    arm configuration; the UR controller itself has none). Raises
+    :class:`NoSolutionError`.
     """
     q_ref = check_joints(q_near, name="q_near")
     T, L = _check_pose(flange2base)
@@ -319,6 +343,10 @@ def inverse(flange2base: np.ndarray, q_near: np.ndarray, arm: ArmModel = UR16E) 
         Q = Q[ok]
     if not len(Q):
         raise NoSolutionError(_unreachable_message(T, arm))
+    if prefer_elbow_up:
+        keep = np.array([elbow_up(q, arm) for q in Q])
+        if keep.any():
+            Q = Q[keep]
     return Q[int(np.argmin(((Q - q_ref) ** 2).sum(axis=1)))]
 
 

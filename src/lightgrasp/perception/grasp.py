@@ -22,6 +22,8 @@ reasons. The TCP is the centre of the fingertips (see ``grasp_geometry``).
 
 from __future__ import annotations
 
+import dataclasses
+
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
@@ -190,6 +192,7 @@ def plan_grasp(
     enhanced_distance_px: float = 20.0,
     search_step: float = 0.005,
     max_points: int = 2000,
+    camera_box: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Grasp:
     """Plan a grasp of the masked object (see the module doc for the strategy).
 
@@ -242,6 +245,8 @@ def plan_grasp(
     setup = Setup.build(
         pts, P_c, gripper, ob_pts, ob_px, intrinsics, c2b, pregrasp_distance, search_step
     )
+    if camera_box is not None:
+        setup = dataclasses.replace(setup, cam_box=gg.check_box(camera_box, "camera_box"))
     search = GraspSearch(setup)
     rejected: list[str] = []
     chosen: Evaluation | None = None

@@ -191,3 +191,32 @@ def pixels_in_polygons(boxes_px: np.ndarray, pixels: np.ndarray, shape: tuple[in
         sel = pixels[inside]
         n += int(canvas[sel[:, 1] - y0, sel[:, 0] - x0].sum())
     return n
+
+
+def check_box(box: tuple[np.ndarray, np.ndarray], name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Validate an axis-aligned box ``(lo, hi)``: two finite (3,) arrays with lo <= hi."""
+    from lightgrasp.errors import InputError
+
+    try:
+        lo, hi = (np.asarray(b, dtype=float) for b in box)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a pair (lo, hi) of 3-vectors") from None
+    if lo.shape != (3,) or hi.shape != (3,) or not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+        raise InputError(f"{name} must be a pair (lo, hi) of finite 3-vectors")
+    if np.any(lo > hi):
+        raise InputError(f"{name}: lo must be <= hi, got {lo} and {hi}")
+    return lo, hi
+
+
+def camera_box_in_tcp(
+    tcp2camera: np.ndarray, half_extents: np.ndarray, centre_cam: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned box (lo, hi) in the TCP frame enclosing a camera housing.
+
+    ``tcp2camera`` maps camera coordinates into the TCP frame; the housing is a box of
+    ``half_extents`` centred at ``centre_cam`` in the camera frame.
+    """
+    R, t = tcp2camera[:3, :3], tcp2camera[:3, 3]
+    centre = R @ np.asarray(centre_cam, float) + t
+    half = np.abs(R) @ np.asarray(half_extents, float)
+    return centre - half, centre + half

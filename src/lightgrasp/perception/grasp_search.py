@@ -289,7 +289,29 @@ class GraspSearch:
                 "collision",
                 width=width,
             )
+        cam_hits = self._camera_hits(c.R, tcp)
+        if cam_hits >= MIN_OBSTACLE_HITS:
+            return Evaluation(
+                c,
+                False,
+                f"{where}: the wrist camera would hit a neighbouring object ({cam_hits} points)",
+                "collision",
+                width=width,
+            )
         return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+
+    def _camera_hits(self, R: np.ndarray, tcp: np.ndarray) -> int:
+        """Obstacle points inside the wrist camera's box (enlarged by the clearance)."""
+        st = self.setup
+        if st.cam_box is None or not st.ob_pts.size:
+            return 0
+        lo, hi = st.cam_box[0] - st.clearance, st.cam_box[1] + st.clearance
+        ob = self._obstacles_in(R)
+        s0 = float((R.T @ tcp)[1])
+        j0, j1 = np.searchsorted(ob[:, 1], [s0 + lo[1] - 1e-6, s0 + hi[1] + 1e-6])
+        if j1 <= j0:
+            return 0
+        return gg.count_in_boxes(ob[j0:j1] - R.T @ tcp, [(lo, hi)])
 
     def _lowest_gripper_z(self, R: np.ndarray, tcp: np.ndarray) -> float:
         """Lowest base-frame z of the finger pads and the gripper body at ``tcp``."""

@@ -60,6 +60,8 @@ class Setup:
     palm_half_s: float = 0.032  # gripper body half extent across the closing direction
     palm_setback: float = 0.055
     support_margin: float = 0.006  # the gripper stays this far above the object's bottom
+    # wrist camera as an axis-aligned box (lo, hi) in the TCP frame, checked like a finger
+    cam_box: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def max_width(self) -> float:

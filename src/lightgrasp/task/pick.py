@@ -23,6 +23,7 @@ from lightgrasp.geometry import (
     invert,
     make_transform,
     matrix_to_pose,
+    rot_z,
     transform_points,
     valid_depth_mask,
 )
@@ -89,6 +90,33 @@ def upright_tool_rotation(approach: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y, z])
 
 
+def wrist_turn_away(R: np.ndarray, away_from: np.ndarray | None) -> float:
+    """Turn about the vertical (0, +-pi/2 or pi) that points tool y of a top-down
+    orientation ``R`` away from the horizontal direction ``away_from`` (or towards the
+    robot, -x, when None); smaller turns win ties."""
+    target = -np.array([1.0, 0.0, 0.0]) if away_from is None else -np.asarray(away_from)
+    target = target[:2] / max(float(np.linalg.norm(target[:2])), 1e-9)
+    best, best_score = 0.0, -np.inf
+    for turn in (0.0, np.pi / 2, -np.pi / 2, np.pi):
+        y = (rot_z(turn) @ R)[:2, 1]
+        score = float(np.dot(y, target)) - 0.25 * abs(turn) / np.pi
+        if score > best_score + 1e-9:
+            best, best_score = turn, score
+    return best
+
+
+def wrist_camera_box(robot_cfg: RobotConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The stereo camera housing as a box in the TCP frame (for the grasp planner)."""
+    from lightgrasp.kinematics import flange2tcp, tool2camera
+    from lightgrasp.perception.grasp_geometry import camera_box_in_tcp
+
+    cam = robot_cfg.camera
+    tcp2cam = invert(flange2tcp(robot_cfg)) @ tool2camera(robot_cfg, "left")
+    half = np.asarray(cam.housing_mm, float) / 2000.0
+    centre = np.array([cam.baseline_m / 2.0, 0.0, -cam.housing_back_mm / 1000.0])
+    return camera_box_in_tcp(tcp2cam, half, centre)
+
+
 class PickAndPlace:
     """Drives an arm, gripper, mobile base and camera through one pick per call."""
 
@@ -119,6 +147,7 @@ class PickAndPlace:
         self.next_slot = 0
         self.halted: Outcome | None = None
         self._mobile2arm = mobile2arm_base(robot_cfg)
+        self._camera_box = wrist_camera_box(robot_cfg)
 
     # ------------------------------------------------------------------ helpers
     def _enter(self, result: AttemptResult, state: State, **fields: Any) -> None:
@@ -375,6 +404,15 @@ class PickAndPlace:
         self._enter(result, State.PLACE, slot=self.next_slot)
         P_slot_base = transform_points(invert(self._arm2world()), P_slot)
         place = carry.copy()
+        if grasp.approach[2] < -0.5:
+            # Held from above: roll the wrist (joint 6 only, a turn about the vertical) so
+            # the wrist camera (tool +y) does not come down on items already placed.
+            turn = wrist_turn_away(place[:3, :3], self._previous_slot_dir(P_slot))
+            if turn != 0.0:
+                q = self.arm.joint_positions().copy()
+                q[5] = self._wrap_into_limits(q[5] + turn, 5)
+                self._move_j(q)
+                place[:3, :3] = rot_z(turn) @ place[:3, :3]
         place[:3, 3] = P_slot_base + np.array([0.0, 0.0, h_grasp + m.place_clearance_m])
         above = place.copy()
         above[2, 3] += m.pregrasp_distance_m * 0.6
@@ -397,6 +435,23 @@ class PickAndPlace:
         self._move_base(self.site.start)
         self._enter(result, State.DONE)
 
+    def _previous_slot_dir(self, P_slot_world: np.ndarray) -> np.ndarray | None:
+        """Horizontal direction (arm base frame) from this slot to the last used one."""
+        if self.next_slot == 0:
+            return None
+        prev = self.site.delivery_slots[(self.next_slot - 1) % len(self.site.delivery_slots)]
+        P_prev = np.array([prev[0], prev[1], P_slot_world[2]])
+        world2arm = invert(self._arm2world())
+        d = transform_points(world2arm, P_prev) - transform_points(world2arm, P_slot_world)
+        return d / max(float(np.linalg.norm(d)), 1e-9)
+
+    def _wrap_into_limits(self, value: float, joint: int) -> float:
+        lo, hi = self.model.joint_limits[joint]
+        for k in (0.0, -2 * np.pi, 2 * np.pi):
+            if lo <= value + k <= hi:
+                return float(value + k)
+        return float(value)
+
     def _tcp_world(self, tcp2base: np.ndarray) -> np.ndarray:
         return transform_points(self._arm2world(), tcp2base[:3, 3])
 
@@ -418,6 +473,7 @@ class PickAndPlace:
                 pregrasp_distance=self.cfg.motion.pregrasp_distance_m,
                 min_depth=self.robot.camera.depth_range_m[0],
                 max_depth=self.robot.camera.depth_range_m[1],
+                camera_box=self._camera_box,
             )
         except NoGraspError as exc:
             raise TaskFault(Outcome.UNREACHABLE, f"no feasible grasp: {exc.reason}") from exc
