@@ -60,8 +60,16 @@ def _perceiver(name: str, task_cfg: TaskConfig) -> Any:
     raise InputError(f"unknown perception {name!r}: expected oracle or model")
 
 
-def _record(level: int, trial: int, seed: int, res: AttemptResult, world: Any,
-            wall: float, motion: float, annotated: str | None) -> AttemptRecord:
+def _record(
+    level: int,
+    trial: int,
+    seed: int,
+    res: AttemptResult,
+    world: Any,
+    wall: float,
+    motion: float,
+    annotated: str | None,
+) -> AttemptRecord:
     delivered = bool(world.delivered(res.item))
     outcome = res.outcome.value
     reason = res.reason
@@ -79,13 +87,22 @@ def _record(level: int, trial: int, seed: int, res: AttemptResult, world: Any,
             "roll_3d_deg": None if g.roll_3d_deg is None else float(g.roll_3d_deg),
         }
     return AttemptRecord(
-        level=level, trial=trial, item=res.item, seed=seed, success=delivered,
-        outcome=outcome if not delivered else "delivered", failure_reason="" if delivered
-        else reason, exec_time_s=res.exec_time_s,
-        perception_times_s=tuple(res.perception_times_s), motion_time_s=motion,
-        wall_time_s=wall, strategy=res.grasp.strategy if res.grasp else "",
-        posture=res.grasp.posture if res.grasp else "", grasp=grasp,
-        camera_side=res.camera_side or "left", annotated_image=annotated,
+        level=level,
+        trial=trial,
+        item=res.item,
+        seed=seed,
+        success=delivered,
+        outcome=outcome if not delivered else "delivered",
+        failure_reason="" if delivered else reason,
+        exec_time_s=res.exec_time_s,
+        perception_times_s=tuple(res.perception_times_s),
+        motion_time_s=motion,
+        wall_time_s=wall,
+        strategy=res.grasp.strategy if res.grasp else "",
+        posture=res.grasp.posture if res.grasp else "",
+        grasp=grasp,
+        camera_side=res.camera_side or "left",
+        annotated_image=annotated,
         extra={"states": res.states},
     )
 
@@ -103,8 +120,13 @@ def _save_annotation(out_dir: Path, level: int, item: str, res: AttemptResult) -
         pose2d = estimate_pose(near.observation.mask)
     except Exception:  # noqa: BLE001 - an annotation must never fail a run
         return None
-    img = draw_pose(near.frame.rgb.copy(), pose2d, grasp=res.grasp,
-                    intrinsics=near.frame.intrinsics, cam2base=near.cam2base)
+    img = draw_pose(
+        near.frame.rgb.copy(),
+        pose2d,
+        grasp=res.grasp,
+        intrinsics=near.frame.intrinsics,
+        cam2base=near.cam2base,
+    )
     rel = Path("images") / f"level{level}_{item}.png"
     ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     if ok:
@@ -144,8 +166,13 @@ def run_benchmark(
         done = {(r.level, r.trial, r.item) for r in records}
     meta = BenchMeta(
         command=shlex.join(["lightgrasp", *(argv if argv is not None else sys.argv[1:])]),
-        perception=opts.perception, seed=opts.seed, levels=opts.levels, trials=opts.trials,
-        started=now_iso(), hardware=hardware_report(), power_watts=opts.power_watts,
+        perception=opts.perception,
+        seed=opts.seed,
+        levels=opts.levels,
+        trials=opts.trials,
+        started=now_iso(),
+        hardware=hardware_report(),
+        power_watts=opts.power_watts,
     )
     masses = {item.name: item.mass_kg * 1000.0 for item in catalogue.items}
     arm_model = arm_from_config(robot_cfg.arm)
@@ -172,9 +199,16 @@ def run_benchmark(
             log = EventLog(clock=lambda w=world: w.sim_time)
             gated = GatedArm(world.arm, robot_cfg, arm_model, log)
             task = PickAndPlace(
-                arm=gated, gripper=world.gripper, base=world.base, camera=world.camera,
-                perceiver=perceiver, robot_cfg=robot_cfg, arm_model=arm_model,
-                task_cfg=task_cfg, site=site, log=log,
+                arm=gated,
+                gripper=world.gripper,
+                base=world.base,
+                camera=world.camera,
+                perceiver=perceiver,
+                robot_cfg=robot_cfg,
+                arm_model=arm_model,
+                task_cfg=task_cfg,
+                site=site,
+                log=log,
             )
             for name in order:
                 t0, s0 = time.perf_counter(), world.sim_time

@@ -21,17 +21,33 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--level", default="1", help="1, 2, 3 or all (default: 1)")
     p.add_argument("--trials", type=int, default=5, help="trials per level (default: 5)")
     p.add_argument("--seed", type=int, default=0, help="base seed (default: 0)")
-    p.add_argument("--perception", default="oracle", choices=("oracle", "model"),
-                   help="oracle: ground-truth masks from the simulator; model: detector + "
-                   "segmenter (default: oracle)")
-    p.add_argument("--items", default=None,
-                   help="comma-separated subset of the level's items (default: all)")
-    p.add_argument("--out", type=Path, default=Path("runs/bench"),
-                   help="output directory (default: runs/bench)")
-    p.add_argument("--resume", action="store_true",
-                   help="continue an interrupted run in --out with the same seed")
-    p.add_argument("--power-watts", type=float, default=None,
-                   help="declared power draw for CSR when the machine exposes none")
+    p.add_argument(
+        "--perception",
+        default="oracle",
+        choices=("oracle", "model"),
+        help="oracle: ground-truth masks from the simulator; model: detector + "
+        "segmenter (default: oracle)",
+    )
+    p.add_argument(
+        "--items", default=None, help="comma-separated subset of the level's items (default: all)"
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("runs/bench"),
+        help="output directory (default: runs/bench)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted run in --out with the same seed",
+    )
+    p.add_argument(
+        "--power-watts",
+        type=float,
+        default=None,
+        help="declared power draw for CSR when the machine exposes none",
+    )
     p.add_argument("--config", type=Path, default=None, help="robot YAML (default: shipped)")
     p.add_argument("--task-config", type=Path, default=None, help="task YAML")
     p.add_argument("--world", type=Path, default=None, help="world / site YAML")
@@ -80,18 +96,24 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--items needs exactly one --level")
     if args.perception == "model":
         raise InputError(
-            "--perception model: no perception model is installed yet; "
-            "use --perception oracle"
+            "--perception model: no perception model is installed yet; use --perception oracle"
         )
     from lightgrasp.bench.runner import BenchOptions, run_benchmark
 
     opts = BenchOptions(
-        levels=levels, trials=args.trials, seed=args.seed, perception=args.perception,
-        out_dir=args.out, resume=args.resume, power_watts=args.power_watts, items=items,
+        levels=levels,
+        trials=args.trials,
+        seed=args.seed,
+        perception=args.perception,
+        out_dir=args.out,
+        resume=args.resume,
+        power_watts=args.power_watts,
+        items=items,
         show_progress=not args.no_progress and not args.json,
     )
-    data = run_benchmark(opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg,
-                         catalogue=catalogue)
+    data = run_benchmark(
+        opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue
+    )
     summary = data.get("summary", {})
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -112,8 +134,13 @@ def _print_summary(data: dict, out: Path) -> None:
             s = item.get("summary", {})
             t = s.get("exec_time_s", {}).get("mean")
             fails = ", ".join(f"{k} x{v}" for k, v in s.get("failure_reasons", {}).items())
-            table.add_row(str(lv), name, f"{s.get('successes', 0)}/{s.get('attempts', 0)}",
-                          "-" if t is None else f"{t * 1000:.1f}", fails)
+            table.add_row(
+                str(lv),
+                name,
+                f"{s.get('successes', 0)}/{s.get('attempts', 0)}",
+                "-" if t is None else f"{t * 1000:.1f}",
+                fails,
+            )
         ls = level.get("summary", {})
         table.add_row(str(lv), "[b]all[/b]", f"{ls.get('success_rate', 0) * 100:.0f} %", "", "")
     Console().print(table)

@@ -1,0 +1,89 @@
+"""The pick-and-place state machine driving the simulator (verdicts from physics)."""
+
+import numpy as np
+import pytest
+
+from lightgrasp.task import Outcome, State
+from lightgrasp.task.pick import upright_tool_rotation, wrist_turn_away
+
+
+def test_one_item_is_delivered_through_every_state(make_rig) -> None:
+    rig = make_rig(items=("soup_can", "water_bottle"))
+    res = rig.task.run_item("soup_can")
+    assert res.outcome is Outcome.DELIVERED, res.reason
+    assert rig.world.delivered("soup_can")  # the simulator agrees
+    assert rig.world.item_on_shelf("water_bottle")  # the neighbour was not disturbed
+    expected = [
+        s.value
+        for s in (
+            State.DETECT_FAR,
+            State.ALIGN_BASE,
+            State.DETECT_NEAR,
+            State.PLAN_GRASP,
+            State.APPROACH,
+            State.GRASP,
+            State.LIFT,
+            State.CARRY,
+            State.PLACE,
+            State.RETURN,
+            State.DONE,
+        )
+    ]
+    assert res.states == expected
+    assert res.exec_time_s is not None and 0 < res.exec_time_s < 1.0
+    assert res.grasp is not None and res.grasp.posture == "upright"
+    gates = rig.log.of_kind("gate")
+    assert gates and all(g["verdict"] == "accepted" for g in gates)
+
+
+def test_left_camera_down_switches_to_the_right_sensor(make_rig) -> None:
+    rig = make_rig(items=("sparkling_can",))
+    rig.world.camera.set_available("left", False)
+    res = rig.task.run_item("sparkling_can")
+    assert res.camera_side == "right"
+    assert res.outcome is Outcome.DELIVERED, res.reason
+    assert rig.world.delivered("sparkling_can")
+    assert any(e.get("what") == "camera" for e in rig.log.of_kind("fallback"))
+
+
+def test_no_camera_halts_before_any_motion(make_rig) -> None:
+    rig = make_rig(items=("cereal", "soup_can"))
+    for side in ("left", "right"):
+        rig.world.camera.set_available(side, False)
+    q0 = rig.world.arm.joint_positions().copy()
+    res = rig.task.run_item("cereal")
+    assert res.outcome is Outcome.CAMERA_FAULT
+    assert not rig.gated.commands  # not a single arm command was issued
+    assert np.allclose(rig.world.arm.joint_positions(), q0, atol=1e-3)
+    # halted: the next item is refused without moving
+    again = rig.task.run_item("soup_can")
+    assert again.outcome is Outcome.CAMERA_FAULT and not rig.gated.commands
+
+
+def test_absent_item_is_reported_after_repositioning(make_rig) -> None:
+    rig = make_rig(items=("soup_can",))
+    res = rig.task.run_item("water_bottle")  # not on this shelf
+    assert res.outcome is Outcome.ITEM_ABSENT
+    assert "not found after 2 views" in res.reason
+    assert len(rig.log.of_kind("fallback")) == 2
+
+
+def test_upright_tool_rotation_is_the_design_frame() -> None:
+    R = upright_tool_rotation(np.array([1.0, 0.0, 0.0]))
+    assert np.allclose(R[:, 2], [1, 0, 0]) and np.allclose(R[:, 1], [0, 0, 1])
+    assert np.allclose(R[:, 0], [0, 1, 0]) and np.isclose(np.linalg.det(R), 1.0)
+
+
+@pytest.mark.parametrize(
+    "away, expect_y",
+    [(None, (-1.0, 0.0)), (np.array([0.0, 1.0, 0.0]), (0.0, -1.0))],
+)
+def test_wrist_turn_points_the_camera_away(away, expect_y) -> None:
+    # top-down tool, closing along base x, camera (tool y) pointing to +y
+    R = np.column_stack([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]])
+    R = np.column_stack([R[:, 0], np.cross(R[:, 2], R[:, 0]), R[:, 2]])
+    turn = wrist_turn_away(R, away)
+    from lightgrasp.geometry import rot_z
+
+    y = (rot_z(turn) @ R)[:2, 1]
+    assert np.allclose(y, expect_y, atol=1e-9)
