@@ -35,7 +35,7 @@ def test_runner_writes_every_output_and_counts_successes(tmp_path, configs) -> N
     assert (tmp_path / "logs" / "level1_trial1.jsonl").is_file()
     items = data["levels"]["1"]["items"]
     assert set(items) == {"soup_can", "cereal"}
-    for name, item in items.items():
+    for item in items.values():
         (rec,) = item["trials"]
         assert rec["success"] and rec["outcome"] == "delivered"
         assert rec["exec_time_s"] > 0 and rec["seed"] == trial_seed(3, 1, 1)

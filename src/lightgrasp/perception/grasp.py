@@ -23,7 +23,6 @@ reasons. The TCP is the centre of the fingertips (see ``grasp_geometry``).
 from __future__ import annotations
 
 import dataclasses
-
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 

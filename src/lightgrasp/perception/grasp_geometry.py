@@ -201,7 +201,11 @@ def check_box(box: tuple[np.ndarray, np.ndarray], name: str) -> tuple[np.ndarray
         lo, hi = (np.asarray(b, dtype=float) for b in box)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be a pair (lo, hi) of 3-vectors") from None
-    if lo.shape != (3,) or hi.shape != (3,) or not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+    if (
+        lo.shape != (3,)
+        or hi.shape != (3,)
+        or not (np.isfinite(lo).all() and np.isfinite(hi).all())
+    ):
         raise InputError(f"{name} must be a pair (lo, hi) of finite 3-vectors")
     if np.any(lo > hi):
         raise InputError(f"{name}: lo must be <= hi, got {lo} and {hi}")

@@ -318,8 +318,11 @@ class GraspSearch:
         st = self.setup
         half_s = max(st.fw / 2.0, st.palm_half_s if st.palm_setback < st.fd + 0.03 else 0.0)
         # corners across the slab axis (S) at the TCP and at the body's front face
-        z = [float((tcp + R[:, 1] * sgn * h)[2]) for sgn in (-1.0, 1.0)
-             for h in (st.fw / 2.0, half_s)]
+        z = [
+            float((tcp + R[:, 1] * sgn * h)[2])
+            for sgn in (-1.0, 1.0)
+            for h in (st.fw / 2.0, half_s)
+        ]
         return min(z)
 
     def summary(self, rejected: list[str]) -> list[str]:
