@@ -23,8 +23,8 @@ from lightgrasp.bench.records import AttemptRecord, BenchMeta, now_iso
 from lightgrasp.bench.report import load_results, write_results
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
-from lightgrasp.errors import InputError
-from lightgrasp.io import atomic_writer
+from lightgrasp.errors import InputError, LightgraspError
+from lightgrasp.io import atomic_write_bytes
 from lightgrasp.kinematics import arm_from_config
 from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace, write_jsonl
 from lightgrasp.task.pick import AttemptResult
@@ -116,24 +116,27 @@ def _save_annotation(out_dir: Path, level: int, item: str, res: AttemptResult) -
     from lightgrasp.perception import draw_pose, estimate_pose
 
     near = res.near
-    try:
-        pose2d = estimate_pose(near.observation.mask)
-    except Exception:  # noqa: BLE001 - an annotation must never fail a run
-        return None
+    if res.grasp is not None:
+        pose2d = res.grasp.pose2d
+    else:
+        try:
+            pose2d = estimate_pose(near.observation.mask)
+        except LightgraspError:
+            return None
     img = draw_pose(
-        near.frame.rgb.copy(),
+        near.frame.rgb,
         pose2d,
         grasp=res.grasp,
         intrinsics=near.frame.intrinsics,
         cam2base=near.cam2base,
+        order="rgb",
     )
     rel = Path("images") / f"level{level}_{item}.png"
     ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
-    if ok:
-        with atomic_writer(out_dir / rel, "wb", encoding=None) as fh:
-            fh.write(buf.tobytes())
-        return str(rel)
-    return None
+    if not ok:
+        return None
+    atomic_write_bytes(out_dir / rel, buf.tobytes())
+    return str(rel)
 
 
 def run_benchmark(

@@ -23,6 +23,8 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("pose", "lightgrasp.cli.pose"),
     ("fk", "lightgrasp.cli.kin"),
     ("ik", "lightgrasp.cli.kin"),
+    ("dataset", "lightgrasp.cli.dataset"),
+    ("train", "lightgrasp.cli.train"),
 )
 
 

@@ -1,7 +1,7 @@
 """Pure numpy geometry: rotations, homogeneous transforms, UR poses, pinhole camera.
 
-Composition convention: ``a2c = a2b @ b2c`` where ``a2b`` maps coordinates expressed
-in frame b into frame a (``P_a = a2b @ P_b``).
+Convention: ``a2b`` is the pose of frame a in frame b; it maps a-coordinates into b
+(``P_b = transform_points(a2b, P_a)``) and composes as ``a2c = b2c @ a2b``.
 """
 
 from lightgrasp.geometry.camera import (

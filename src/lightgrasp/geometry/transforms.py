@@ -1,7 +1,8 @@
 """Homogeneous 4x4 transforms and UR poses ``[x, y, z, rx, ry, rz]``.
 
 Frames are in the names: ``cam2base`` maps camera coordinates to base coordinates,
-``P_base = transform_points(cam2base, P_cam)``; compose as ``a2c = a2b @ b2c``.
+``P_base = transform_points(cam2base, P_cam)``; compose as
+``cam2base = flange2base @ cam2flange``.
 """
 
 from __future__ import annotations
@@ -72,9 +73,9 @@ def matrix_to_pose(T: np.ndarray) -> np.ndarray:
     return np.concatenate([T[:3, 3], matrix_to_rotvec(T[:3, :3])])
 
 
-def transform_points(a2b: np.ndarray, P_b: np.ndarray) -> np.ndarray:
-    """Map points (N, 3) or (3,) expressed in frame b into frame a."""
-    P = np.asarray(P_b, dtype=float)
+def transform_points(a2b: np.ndarray, P_a: np.ndarray) -> np.ndarray:
+    """Map points (N, 3) or (3,) expressed in frame a into frame b."""
+    P = np.asarray(P_a, dtype=float)
     single = P.ndim == 1
     P2 = P.reshape(1, 3) if single else P
     if P2.ndim != 2 or P2.shape[1] != 3:

@@ -2,7 +2,7 @@
 kinematics, the robot's fixed frame chain and the TCP work envelope.
 
 ``forward(q)`` is ``flange2base`` in the UR controller's base frame (standard DH);
-compose frames as ``a2c = a2b @ b2c`` (see docs/DESIGN.md).
+compose frames as ``a2c = b2c @ a2b`` (see docs/DESIGN.md).
 """
 
 from lightgrasp.kinematics.arm import (

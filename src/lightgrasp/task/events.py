@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from lightgrasp.io import atomic_writer
+
 
 def _jsonable(v: Any) -> Any:
     if isinstance(v, np.ndarray):
@@ -58,10 +60,7 @@ class EventLog:
 
 
 def write_jsonl(path: str | Path, events: Iterable[dict[str, Any]]) -> None:
-    """Write events as JSON lines atomically (tmp file + rename)."""
-    p = Path(path)
-    tmp = p.with_name(p.name + ".tmp")
-    with tmp.open("w", encoding="utf-8") as fh:
+    """Write events as JSON lines atomically (see :mod:`lightgrasp.io`)."""
+    with atomic_writer(path) as fh:
         for ev in events:
             fh.write(json.dumps(_jsonable(ev), separators=(",", ":")) + "\n")
-    tmp.replace(p)
