@@ -253,3 +253,30 @@ def test_bad_shapes(can_scene):
     bad[0, 0] = 3.0
     with pytest.raises(InputError, match="cam2base"):
         plan_grasp(mask, s.depth, s.intrinsics, bad, gripper=GRIPPER)
+
+
+def _camera_box():
+    from lightgrasp.task.pick import wrist_camera_box
+
+    return wrist_camera_box(load_robot_config())
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_wrist_camera_goes_to_the_free_side_of_a_lying_item(side):
+    """A soap bar lying across the view (long axis along base y), a tall neighbour on one
+    side: the top grasp keeps the wrist camera (13 cm beside the TCP) over the free side."""
+    soap = Box((0.55, 0.0, Z0 + 0.015), (0.06, 0.09, 0.03))
+    tall = Box((0.55, side * 0.14, Z0 + 0.095), (0.04, 0.04, 0.19))
+    g, _ = _plan([(1, soap), (2, tall)], soap.center, camera_box=_camera_box())
+    _check_frame(g)
+    assert g.approach[2] < -0.9  # from above
+    camera_y = g.tcp2base[:3, 1][1]  # tool y: the camera's side
+    assert camera_y * side < -0.9, g.rejected
+    assert any("wrist camera" in r for r in g.rejected) or camera_y * side < 0
+
+
+def test_wrist_camera_blocked_on_both_sides_means_no_grasp():
+    soap = Box((0.55, 0.0, Z0 + 0.015), (0.06, 0.09, 0.03))
+    walls = [(2, Box((0.55, s * 0.14, Z0 + 0.095), (0.04, 0.04, 0.19))) for s in (1, -1)]
+    with pytest.raises(NoGraspError, match="hit a neighbouring object"):
+        _plan([(1, soap), *walls], soap.center, camera_box=_camera_box())

@@ -23,7 +23,8 @@ reasons. The TCP is the centre of the fingertips (see ``grasp_geometry``).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator, Sequence
+import itertools
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -147,6 +148,23 @@ def _rolls(
     return r2, None, 0.0, "prior", gg.long_axis_from_2d(0.0, cam2base), elong
 
 
+def _flipped(R: np.ndarray) -> np.ndarray:
+    """The same grasp turned 180 degrees about the approach (the wrist camera on the
+    other side); identical for the fingers, different for the camera's clearance."""
+    return R @ np.diag([-1.0, -1.0, 1.0])
+
+
+def _both_sides(
+    make: Callable[[np.ndarray], Iterator[Candidate]], R: np.ndarray, flip: bool
+) -> Iterator[Candidate]:
+    """Candidates of ``R`` interleaved with those of its flipped twin (when ``flip``)."""
+    if not flip:
+        yield from make(R)
+        return
+    for pair in itertools.zip_longest(make(R), make(_flipped(R))):
+        yield from (c for c in pair if c is not None)
+
+
 def _candidates(
     search: GraspSearch,
     posture: str,
@@ -154,23 +172,35 @@ def _candidates(
     roll: float,
     long_axis: np.ndarray,
 ) -> Iterator[Candidate]:
-    """The candidates in order of preference (see the module doc), generated lazily."""
+    """The candidates in order of preference (see the module doc), generated lazily.
+
+    Top grasps are tried with the wrist camera on either side when a camera box is
+    checked (one side may be free of neighbours)."""
     across = gg.cross(gg.UP, long_axis)
+    flip = search.setup.cam_box is not None
     if posture == "upright":
         yield from search.along_axis(
             gg.front_frame(approach, roll), "front", "centroid", "shifted_along_axis"
         )
         if search.setup.top_visible:
             R = gg.top_frame(search.narrow_horizontal(long_axis, across))
-            yield from search.along_axis(R, "top", "rotated_90", "top")
-            yield from search.rims(R, "top")
+            yield from _both_sides(
+                lambda F: search.along_axis(F, "top", "rotated_90", "top"), R, flip
+            )
+            yield from _both_sides(lambda F: iter(search.rims(F, "top")), R, flip)
     else:
         R = gg.top_frame(across)
-        yield from search.along_axis(R, "top", "centroid", "shifted_along_axis")
+        yield from _both_sides(
+            lambda F: search.along_axis(F, "top", "centroid", "shifted_along_axis"), R, flip
+        )
         R90 = gg.top_frame(long_axis)
-        yield from search.along_axis(R90, "top", "rotated_90", "rotated_90", shifts=False)
-        yield from search.rims(R, "top")
-        yield from search.rims(R90, "top")
+        yield from _both_sides(
+            lambda F: search.along_axis(F, "top", "rotated_90", "rotated_90", shifts=False),
+            R90,
+            flip,
+        )
+        yield from _both_sides(lambda F: iter(search.rims(F, "top")), R, flip)
+        yield from _both_sides(lambda F: iter(search.rims(F, "top")), R90, flip)
 
 
 def plan_grasp(
