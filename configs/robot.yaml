@@ -16,7 +16,7 @@ arm:
   link_masses_kg: [7.369, 10.450, 4.321, 2.180, 2.033, 0.907]
   # q-near: a joint solution further than this from the current joints (max abs
   # difference, degrees) is treated as out of range by the task (fallback 4).
-  max_joint_jump_deg: 200.0
+  max_joint_jump_deg: 175.0
 
 frames:
   # mobile base frame (on the floor, centre of the MiR) -> arm base frame

@@ -52,6 +52,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--task-config", type=Path, default=None, help="task YAML")
     p.add_argument("--world", type=Path, default=None, help="world / site YAML")
     p.add_argument("--catalogue", type=Path, default=None, help="items YAML")
+    p.add_argument(
+        "--faults",
+        default=None,
+        metavar="all|NAME,...",
+        help="run the fault campaign instead: each injected fault on each level "
+        "must end in its expected outcome (writes faults.json / faults.md)",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -94,6 +101,8 @@ def run(args: argparse.Namespace) -> int:
             catalogue.get(name)  # unknown names -> InputError
         if len(levels) != 1:
             raise InputError("--items needs exactly one --level")
+    if args.faults is not None:
+        return _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue)
     if args.perception == "model":
         raise InputError(
             "--perception model: no perception model is installed yet; use --perception oracle"
@@ -145,3 +154,48 @@ def _print_summary(data: dict, out: Path) -> None:
         table.add_row(str(lv), "[b]all[/b]", f"{ls.get('success_rate', 0) * 100:.0f} %", "", "")
     Console().print(table)
     print(f"results written to {out}/results.json, results.md, results.csv")
+
+
+def _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from lightgrasp.bench.faults import parse_faults, run_fault_campaign
+
+    faults = parse_faults(args.faults)
+    if args.perception != "oracle":
+        raise InputError("--faults runs with --perception oracle")
+    results = run_fault_campaign(
+        faults,
+        levels=levels,
+        seed=args.seed,
+        out_dir=args.out,
+        robot_cfg=robot_cfg,
+        task_cfg=task_cfg,
+        world_cfg=world_cfg,
+        catalogue=catalogue,
+        show_progress=not args.no_progress and not args.json,
+    )
+    ok = all(r.matched for r in results)
+    if args.json:
+        print(json.dumps([r.to_dict() for r in results], indent=2))
+    else:
+        table = Table(title="lightgrasp fault campaign")
+        for col in ("level", "fault", "expected", "observed", "ok", "cmds", "outside env."):
+            table.add_column(col)
+        for r in results:
+            table.add_row(
+                str(r.level),
+                r.fault,
+                r.expected,
+                r.observed,
+                "yes" if r.matched else "[red]NO[/red]",
+                f"{r.commands_accepted}/{r.commands_refused}",
+                str(r.outside_envelope),
+            )
+        Console().print(table)
+        print(
+            f"{sum(r.matched for r in results)}/{len(results)} faults matched; "
+            f"results in {args.out}/faults.json and faults.md"
+        )
+    return 0 if ok else 1

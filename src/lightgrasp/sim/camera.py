@@ -9,6 +9,7 @@ reflections are off unless asked for.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -90,6 +91,8 @@ class SimCamera:
         self._names = {k + 1: p.name for k, p in enumerate(world.scene.items)}
 
     # ------------------------------------------------------------------ protocol
+    frame_filter: Callable[[Frame], Frame] | None = None
+
     def available(self, side: Side) -> bool:
         return self._available[self._side(side)]
 
@@ -115,6 +118,8 @@ class SimCamera:
             timestamp_s=self._w.sim_time,
             ground_truth=GroundTruth(instance_ids=seg, names=dict(self._names)),
         )
+        if self.frame_filter is not None:  # fault injection: corrupt what the sensor gives
+            frame = self.frame_filter(frame)
         self.last_capture_s = time.perf_counter() - t0
         return frame
 

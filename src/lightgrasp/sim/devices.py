@@ -21,6 +21,7 @@ contacts above ``world.sim.contact_force_limit_n``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -56,14 +57,20 @@ class SimArm:
         self._rot_speed, self._rot_acc = sp.joint_rad_s, sp.joint_acc_rad_s2
         self._limits = np.asarray(world.robot_cfg.arm.joint_limits)
 
+    reading_filter: Callable[[np.ndarray], np.ndarray] | None = None  # fault injection
+
     def joint_positions(self) -> np.ndarray:
+        q = self._joint_positions()
+        return q if self.reading_filter is None else self.reading_filter(q)
+
+    def _joint_positions(self) -> np.ndarray:
         return self._w.data.qpos[self._w.arm_qadr].copy()
 
     def joint_velocities(self) -> np.ndarray:
         return self._w.data.qvel[self._w.arm_dadr].copy()
 
     def flange_pose(self) -> np.ndarray:
-        return forward(self.joint_positions(), self._arm)
+        return forward(self._joint_positions(), self._arm)
 
     def is_protective_stopped(self) -> bool:
         return self._pstop
@@ -75,12 +82,12 @@ class SimArm:
         q = check_joints(q)
         if np.any(q < self._limits[:, 0]) or np.any(q > self._limits[:, 1]):
             return MotionResult(False, "joint_limits")
-        Q, QD = joint_path(self.joint_positions(), q, speed, acceleration, self._w.dt)
+        Q, QD = joint_path(self._joint_positions(), q, speed, acceleration, self._w.dt)
         return self._run(Q, QD, q)
 
     def move_l(self, flange2base: np.ndarray, *, speed: float, acceleration: float) -> MotionResult:
         T1 = check_transform(flange2base, name="flange2base")
-        q_now = self.joint_positions()
+        q_now = self._joint_positions()
         times, poses = linear_path(
             forward(q_now, self._arm),
             T1,
@@ -112,7 +119,7 @@ class SimArm:
     # ------------------------------------------------------------------ internals
     def _hold(self) -> None:
         w = self._w
-        w.data.ctrl[w.arm_p_act] = self.joint_positions()
+        w.data.ctrl[w.arm_p_act] = self._joint_positions()
         w.data.ctrl[w.arm_v_act] = 0.0
 
     def _run(self, Q: np.ndarray, QD: np.ndarray, q_goal: np.ndarray) -> MotionResult:
@@ -210,6 +217,12 @@ class SimGripper:
         self._drive(-CLOSE_OVERSHOOT, speed)
         return GripResult(self.object_detected(), self.width_mm())
 
+    def inject_release(self) -> None:
+        """Fault injection: the fingers open by themselves (a lost grasp); returns at once,
+        the physics carries it out as the world steps."""
+        self._w.data.ctrl[self._w.grip_act] = FINGER_TRAVEL
+        self._closed = False
+
     def _drive(self, target: float, speed_mm_s: float) -> None:
         """Ramp the servo to ``target`` (m per finger); jump there once the fingers stall."""
         w = self._w
@@ -256,7 +269,11 @@ class SimBase:
         w.data.ctrl[w.base_p_act] = w.data.qpos[w.base_qadr]
         w.data.ctrl[w.base_v_act] = 0.0
 
+    goal_filter: Callable[[BasePose], BasePose] | None = None  # fault injection (drift)
+
     def move_to(self, goal: BasePose) -> MotionResult:
+        if self.goal_filter is not None:
+            goal = self.goal_filter(goal)
         vals = (goal.x, goal.y, goal.yaw)
         if not all(math.isfinite(v) for v in vals):
             raise InputError(f"base goal must be finite, got {goal!r}")

@@ -183,6 +183,23 @@ def _item_xml(
     )
 
 
+FAULT_PARK = (0.0, -30.0, -5.0)  # where the fault bodies wait, far below the floor
+
+
+def _fault_bodies_xml() -> str:
+    """Two mocap bodies for fault injection (``lightgrasp.sim.faults``): an obstacle the
+    arm can run into and a board that hides an item from the camera. Parked far away."""
+    park = " ".join(f"{v:g}" for v in FAULT_PARK)
+    return (
+        f'<body name="fault_obstacle" mocap="true" pos="{park}">'
+        f'<geom name="fault_obstacle" type="box" size="0.03 0.06 0.08" rgba="0.9 0.1 0.1 1" '
+        f"{_STATIC}/></body>"
+        f'<body name="fault_occluder" mocap="true" pos="{park}">'
+        f'<geom name="fault_occluder" type="box" size="0.005 0.35 0.20" '
+        f'rgba="0.3 0.3 0.35 1" {_STATIC}/></body>'
+    )
+
+
 def build_model_xml(
     robot_cfg: RobotConfig,
     world_cfg: WorldConfig,
@@ -226,6 +243,7 @@ def build_model_xml(
   {_table_xml(world_cfg)}
   {robot_body_xml(robot_cfg)}
   {items_xml}
+  {_fault_bodies_xml()}
 </worldbody>
 {robot_extras_xml()}
 {robot_actuators_xml()}

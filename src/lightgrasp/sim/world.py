@@ -18,6 +18,7 @@ and the depth noise uses its own seeded generator: the same inputs give the same
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -32,7 +33,7 @@ from lightgrasp.kinematics import arm_from_config, check_joints
 from lightgrasp.sim.camera import DepthNoise, SimCamera
 from lightgrasp.sim.devices import SimArm, SimBase, SimGripper
 from lightgrasp.sim.mjcf_robot import FINGER_TRAVEL
-from lightgrasp.sim.mjcf_world import build_model_xml, item_body_name
+from lightgrasp.sim.mjcf_world import FAULT_PARK, build_model_xml, item_body_name
 from lightgrasp.sim.scene import SceneSpec
 
 MONITOR_EVERY = 5
@@ -101,6 +102,7 @@ class SimWorld:
         d.ctrl[self.grip_act] = FINGER_TRAVEL
         mujoco.mj_forward(self.model, d)
 
+        self._hooks: list[Callable[[SimWorld], None]] = []
         self.arm = SimArm(self)
         self.gripper = SimGripper(self)
         self.base = SimBase(self)
@@ -158,6 +160,8 @@ class SimWorld:
         robot = (m.geom_contype == 4) & (m.geom_conaffinity == 3)
         robot[[self.pad_a, self.pad_b]] = False
         self.geom_monitored = robot
+        self.geom_is_pad = np.zeros(ng, dtype=bool)
+        self.geom_is_pad[[self.pad_a, self.pad_b]] = True
         self.grasp_board_geom = m.geom(f"shelf_board{self.world_cfg.shelf.grasp_board}").id
         self.table_geom = m.geom("table_top").id
         self.item_collision_geoms = {
@@ -176,8 +180,11 @@ class SimWorld:
         for _ in range(int(n)):
             mujoco.mj_step(m, d)
             self._steps += 1
-            if self._steps % MONITOR_EVERY == 0 and d.ncon:
-                self._monitor()
+            if self._steps % MONITOR_EVERY == 0:
+                if d.ncon:
+                    self._monitor()
+                for hook in self._hooks:
+                    hook(self)
 
     def step_seconds(self, seconds: float) -> None:
         self.step(int(round(seconds / self.dt)))
@@ -192,6 +199,9 @@ class SimWorld:
         if hit.any():
             self._dropped[np.maximum(i1, i2)[hit]] = True
         mon = self.geom_monitored[g1] | self.geom_monitored[g2]
+        # the finger pads may press on items (that is grasping), not on anything else
+        pad1, pad2 = self.geom_is_pad[g1], self.geom_is_pad[g2]
+        mon |= (pad1 & (i2 < 0)) | (pad2 & (i1 < 0))
         if mon.any():
             limit = self.world_cfg.sim.contact_force_limit_n
             for c in np.flatnonzero(mon):
@@ -199,11 +209,28 @@ class SimWorld:
                 f = abs(float(self._force_buf[0]))
                 if f > limit and (self._contact_event is None or f > self._contact_event.force_n):
                     a, b = int(g1[c]), int(g2[c])
-                    if not self.geom_monitored[a]:
+                    if not (self.geom_monitored[a] or self.geom_is_pad[a]):
                         a, b = b, a
                     self._contact_event = ContactEvent(
                         self.model.geom(a).name, self.model.geom(b).name, f, self.sim_time
                     )
+
+    # ------------------------------------------------------------------ fault hooks
+    def add_step_hook(self, hook: Callable[[SimWorld], None]) -> None:
+        """Call ``hook(world)`` every few physics steps (fault injection, probes)."""
+        self._hooks.append(hook)
+
+    def place_fault_body(self, name: str, position: np.ndarray | None) -> None:
+        """Move the mocap body ``fault_obstacle`` / ``fault_occluder`` to ``position``
+        (world, m), or park it far away with None."""
+        m = self.model
+        bid = m.body(name).id
+        mid = int(m.body_mocapid[bid])
+        if mid < 0:
+            raise InputError(f"{name} is not a fault body")
+        pos = np.asarray(FAULT_PARK if position is None else position, dtype=float)
+        self.data.mocap_pos[mid] = pos
+        mujoco.mj_kinematics(m, self.data)
 
     def take_contact_event(self) -> ContactEvent | None:
         """The strongest over-limit robot contact since the last call (then cleared)."""

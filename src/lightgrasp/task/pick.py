@@ -10,8 +10,9 @@ passes the :class:`~lightgrasp.task.gate.GatedArm`.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -48,8 +49,10 @@ from lightgrasp.perception import Grasp, plan_grasp
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
 from lightgrasp.task.outcomes import Outcome, State, TaskFault, UnsafeCommandError
-from lightgrasp.task.perceivers import ItemObservation, Perceiver
+from lightgrasp.task.perceivers import ItemNotFoundError, ItemObservation, Perceiver
 from lightgrasp.task.site import Site
+
+T = TypeVar("T")
 
 
 @dataclass
@@ -90,6 +93,12 @@ def upright_tool_rotation(approach: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y, z])
 
 
+def midway(a: BasePose, b: BasePose) -> BasePose:
+    """The base pose halfway from ``a`` to ``b`` (shortest turn)."""
+    dyaw = float(np.remainder(b.yaw - a.yaw + np.pi, 2 * np.pi) - np.pi)
+    return BasePose(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), a.yaw + 0.5 * dyaw)
+
+
 def wrist_turn_away(R: np.ndarray, away_from: np.ndarray | None) -> float:
     """Turn about the vertical (0, +-pi/2 or pi) that points tool y of a top-down
     orientation ``R`` away from the horizontal direction ``away_from`` (or towards the
@@ -115,6 +124,10 @@ def wrist_camera_box(robot_cfg: RobotConfig) -> tuple[np.ndarray, np.ndarray]:
     half = np.asarray(cam.housing_mm, float) / 2000.0
     centre = np.array([cam.baseline_m / 2.0, 0.0, -cam.housing_back_mm / 1000.0])
     return camera_box_in_tcp(tcp2cam, half, centre)
+
+
+class ValueRangeError(InputError):
+    """A computed value (depth, grasp point, joint solution) outside its permissible range."""
 
 
 class PickAndPlace:
@@ -180,6 +193,11 @@ class PickAndPlace:
         frame = self._capture(result)
         t0 = time.perf_counter()
         obs = self.perceiver.observe(frame, item)
+        threshold = self.cfg.perception.detector_confidence
+        if obs.confidence < threshold:
+            raise ItemNotFoundError(
+                f"{item} detected with confidence {obs.confidence:.2f} < {threshold:.2f}"
+            )
         cam2base = self.arm.flange_pose() @ frame.cam2flange
         ys, xs = np.nonzero(obs.mask)
         z = frame.depth[ys, xs].astype(float)
@@ -225,13 +243,16 @@ class PickAndPlace:
 
     def _ik(self, tcp2base: np.ndarray, q_near: np.ndarray) -> np.ndarray:
         flange2base = tcp2base @ invert(self.arm_tcp_offset)
+        q_near = np.asarray(q_near, dtype=float)
+        if q_near.shape != (6,) or not np.all(np.isfinite(q_near)):
+            raise ValueRangeError(f"joint readings out of range: {q_near!r}")
         try:
             q = inverse(flange2base, q_near, self.model)
         except NoSolutionError as exc:
             raise TaskFault(Outcome.UNREACHABLE, f"no possible solutions: {exc}") from exc
         jump = float(np.max(np.abs(q - q_near)))
         if jump > self.robot.arm.max_joint_jump:
-            raise DepthError(
+            raise ValueRangeError(
                 f"joint solution {np.degrees(jump):.0f} deg away from q_near "
                 f"(limit {np.degrees(self.robot.arm.max_joint_jump):.0f} deg)"
             )
@@ -321,7 +342,9 @@ class PickAndPlace:
         a, m = self.cfg.alignment, self.cfg.motion
         # -- detect far, from the start pose ---------------------------------------
         self._enter(result, State.DETECT_FAR)
-        far = self._detect_with_retries(result, item, near=False)
+        far = self._retry_values(
+            result, "far detection", lambda: self._detect_with_retries(result, item, near=False)
+        )
         result.perception_times_s.append(far.time_s)
         # -- align the base to the designed distance ----------------------------------
         self._enter(result, State.ALIGN_BASE)
@@ -332,32 +355,11 @@ class PickAndPlace:
         self._move_j(self._ik(self.near_view_tcp(P_expected), self.arm.joint_positions()))
         self._move_base(goal)
         # -- detect near and plan the grasp ------------------------------------------
-        self._enter(result, State.DETECT_NEAR)
-        near = self._detect_with_retries(result, item, near=True)
-        result.near = near
-        self._enter(result, State.PLAN_GRASP)
-        t0 = time.perf_counter()
-        grasp = self._plan(near)
-        result.exec_time_s = (time.perf_counter() - t0) + near.time_s
-        result.perception_times_s.append(result.exec_time_s)
-        result.grasp = grasp
-        self.log.add(
-            "grasp",
-            item=item,
-            strategy=grasp.strategy,
-            posture=grasp.posture,
-            command=grasp.command,
-            width_m=grasp.object_width_m,
-            opening_m=grasp.opening_width_m,
-            exec_time_s=result.exec_time_s,
+        near, grasp, q_pre = self._retry_values(
+            result,
+            "near detection and grasp planning",
+            lambda: self._perceive_and_plan(result, item),
         )
-        for name, pose in (("grasp", grasp.tcp2base), ("pre-grasp", grasp.pregrasp_tcp2base)):
-            try:
-                check_envelope(pose[:3, 3], self.robot.envelope)
-            except OutOfEnvelopeError as exc:
-                raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
-        q_pre = self._ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
-        self._ik(grasp.tcp2base, q_pre)  # reachable before anything moves
         # -- approach and grasp -------------------------------------------------------
         self._enter(result, State.APPROACH)
         self.gripper.open(width_mm=grasp.opening_width_m * 1000.0)
@@ -398,8 +400,14 @@ class PickAndPlace:
         slot = self.site.delivery_slots[self.next_slot % len(self.site.delivery_slots)]
         P_slot = np.array([slot[0], slot[1], self.site.table_top_z])
         place_goal = self._base_goal_for(P_slot, self.site.table_yaw, a.place_x_m, 0.0)
-        self._move_base(place_goal)
-        self._require_object("carry")
+        # Back straight out from the shelf before turning (the held item must not sweep
+        # into the shelf), then on to the table; the grasp is checked after every leg
+        # (fallback 6: stop on a lost grasp, do not place).
+        here = self.base.pose()
+        back_out = self._backed_out(here)
+        for leg in (back_out, midway(back_out, place_goal), place_goal):
+            self._move_base(leg)
+            self._require_object("carry")
         # -- place --------------------------------------------------------------------------
         self._enter(result, State.PLACE, slot=self.next_slot)
         P_slot_base = transform_points(invert(self._arm2world()), P_slot)
@@ -452,6 +460,16 @@ class PickAndPlace:
                 return float(value + k)
         return float(value)
 
+    def _backed_out(self, here: BasePose) -> BasePose:
+        """The base pose straight back from ``here`` to the start pose's distance."""
+        start = self.site.start
+        c, s = np.cos(here.yaw), np.sin(here.yaw)
+        # distance along the heading from the start pose to here
+        ahead = (here.x - start.x) * c + (here.y - start.y) * s
+        if ahead <= 0.0:
+            return here
+        return BasePose(here.x - ahead * c, here.y - ahead * s, here.yaw)
+
     def _tcp_world(self, tcp2base: np.ndarray) -> np.ndarray:
         return transform_points(self._arm2world(), tcp2base[:3, 3])
 
@@ -477,6 +495,68 @@ class PickAndPlace:
             )
         except NoGraspError as exc:
             raise TaskFault(Outcome.UNREACHABLE, f"no feasible grasp: {exc.reason}") from exc
+
+    def _perceive_and_plan(
+        self, result: AttemptResult, item: str
+    ) -> tuple[Detection, Grasp, np.ndarray]:
+        """Detect near, plan the grasp, check it against the envelope and the IK."""
+        self._enter(result, State.DETECT_NEAR)
+        near = self._detect_with_retries(result, item, near=True)
+        result.near = near
+        self._enter(result, State.PLAN_GRASP)
+        t0 = time.perf_counter()
+        grasp = self._plan(near)
+        result.exec_time_s = (time.perf_counter() - t0) + near.time_s
+        result.perception_times_s.append(result.exec_time_s)
+        result.grasp = grasp
+        self.log.add(
+            "grasp",
+            item=item,
+            strategy=grasp.strategy,
+            posture=grasp.posture,
+            command=grasp.command,
+            width_m=grasp.object_width_m,
+            opening_m=grasp.opening_width_m,
+            exec_time_s=result.exec_time_s,
+        )
+        self._check_grasp_values(near, grasp)
+        for name, pose in (("grasp", grasp.tcp2base), ("pre-grasp", grasp.pregrasp_tcp2base)):
+            try:
+                check_envelope(pose[:3, 3], self.robot.envelope)
+            except OutOfEnvelopeError as exc:
+                raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
+        q_pre = self._ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
+        self._ik(grasp.tcp2base, q_pre)  # reachable before anything moves
+        return near, grasp, q_pre
+
+    def _check_grasp_values(self, near: Detection, grasp: Grasp) -> None:
+        """Fallback 4's range checks on the grasp point (camera frame and base frame)."""
+        P = np.asarray(grasp.P_grasp_base, float)
+        if not np.all(np.isfinite(P)) or not np.all(np.isfinite(grasp.tcp2base)):
+            raise ValueRangeError("grasp point is not finite")
+        P_cam = transform_points(invert(near.cam2base), P)
+        lo, hi = self.robot.camera.depth_range_m
+        if not lo <= P_cam[2] <= hi:
+            raise ValueRangeError(
+                f"grasp point {P_cam[2]:.3f} m from the camera, outside its range {lo}-{hi} m"
+            )
+
+    def _retry_values(self, result: AttemptResult, what: str, step: Callable[[], T]) -> T:
+        """Fallback 4: a value out of its permissible range halts the step, which is
+        retried automatically (``retries.value_retries`` times); then critical_error."""
+        retries = self.cfg.retries.value_retries
+        for attempt in range(retries + 1):
+            try:
+                return step()
+            except (DepthError, ValueRangeError) as exc:
+                self.arm.stop()
+                self.log.add("value_fault", what=what, attempt=attempt + 1, reason=str(exc))
+                last = exc
+        raise TaskFault(
+            Outcome.CRITICAL_ERROR,
+            f"{what}: value out of range after {retries} automated retr"
+            f"{'y' if retries == 1 else 'ies'}: {last}",
+        )
 
     def _detect_with_retries(self, result: AttemptResult, item: str, *, near: bool) -> Detection:
         """Fallback 2: on a failed detection re-position and retry; then item_absent."""

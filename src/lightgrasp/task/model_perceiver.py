@@ -1,0 +1,74 @@
+"""The task's :class:`~lightgrasp.task.perceivers.Perceiver` backed by the ONNX models
+(``--perception model``): the item's best detection above the threshold, its mask from
+the configured pipeline, the other objects' masks as obstacles.
+
+    perceiver = ModelPerceiver.from_task_config(task_cfg)  # two-stage-crop, models/
+    obs = perceiver.observe(frame, "tomato_soup_can")
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lightgrasp.config.task import TaskConfig
+from lightgrasp.hardware.protocols import Frame
+from lightgrasp.perception.models.prompt import MaskLimits, MaskRejectedError
+from lightgrasp.perception.pipeline import (
+    DEFAULT_PIPELINE,
+    PerceptionPipeline,
+    PerceptionResult,
+    PipelineConfig,
+)
+from lightgrasp.task.perceivers import ItemNotFoundError, ItemObservation
+
+
+class ModelPerceiver:
+    """Detector + segmenter (or one of the other pipelines) on each frame."""
+
+    name = "model"
+
+    def __init__(self, pipeline: PerceptionPipeline) -> None:
+        self.pipeline = pipeline
+        self.last: PerceptionResult | None = None
+
+    @classmethod
+    def from_task_config(
+        cls,
+        task_cfg: TaskConfig,
+        *,
+        pipeline: str = DEFAULT_PIPELINE,
+        models_dir: str | Path | None = None,
+        threads: int = 2,
+    ) -> ModelPerceiver:
+        """Thresholds and the minimum mask size from the task configuration. Missing model
+        files raise :class:`~lightgrasp.errors.ModelNotInstalledError`."""
+        p = task_cfg.perception
+        cfg = PipelineConfig(
+            pipeline=pipeline,
+            models_dir=Path(models_dir) if models_dir is not None else None,
+            detector_confidence=p.detector_confidence,
+            segmenter_confidence=p.segmenter_confidence,
+            threads=threads,
+            limits=MaskLimits(min_pixels=p.min_mask_pixels),
+        )
+        return cls(PerceptionPipeline.from_config(cfg))
+
+    def observe(self, frame: Frame, item: str) -> ItemObservation:
+        """The item's observation; :class:`ItemNotFoundError` when it is not detected above
+        the threshold, :class:`MaskRejectedError` when its mask fails the box check."""
+        res = self.pipeline.run(frame.rgb, item, depth=frame.depth)
+        self.last = res
+        if res.target is None:
+            seen = ", ".join(sorted(set(res.detections.names))) or "nothing"
+            raise ItemNotFoundError(f"{item} not detected (saw: {seen})")
+        if res.mask is None:
+            raise MaskRejectedError(f"{item}: {res.rejected}")
+        x1, y1, x2, y2 = (float(v) for v in res.detections.xyxy[res.target])
+        return ItemObservation(
+            name=item,
+            mask=res.mask,
+            obstacles=res.obstacles,
+            confidence=res.confidence,
+            box_xyxy=(x1, y1, x2, y2),
+            timings_s=dict(res.timings_s),
+        )
