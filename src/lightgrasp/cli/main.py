@@ -23,6 +23,9 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("pose", "lightgrasp.cli.pose"),
     ("fk", "lightgrasp.cli.kin"),
     ("ik", "lightgrasp.cli.kin"),
+    ("hw", "lightgrasp.cli.hw"),
+    ("pick", "lightgrasp.cli.real"),
+    ("pack", "lightgrasp.cli.real"),
     ("dataset", "lightgrasp.cli.dataset"),
     ("train", "lightgrasp.cli.train"),
 )

@@ -1,0 +1,344 @@
+"""``lightgrasp pick`` and ``lightgrasp pack``: the task on the real robot (or a dry run).
+
+The same :class:`~lightgrasp.task.PickAndPlace` that runs in the simulator drives the
+devices built from the hardware YAML (``configs/robot-real.yaml``). Before the first
+item the gripper is activated and opened, the arm goes to the observe joints and the
+base to the start pose of the site map. ``--dry-run`` swaps in the dry-run devices over
+a replay camera (``lightgrasp.hardware.dryrun``) and prints every command (UR poses and
+joints, gripper lines, base missions) without moving anything.
+
+Perception: a model perceiver when one is installed; until then (and for replay
+frames in any case) :class:`MaskFilePerceiver`, which reads the instance labels a
+replay frame ships. The simulator's oracle is never used on hardware.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lightgrasp.errors import InputError, ModelNotInstalledError, PerceptionError
+from lightgrasp.hardware.protocols import Frame, HardwareError
+from lightgrasp.task import EventLog, ItemNotFoundError, ItemObservation
+from lightgrasp.task.outcomes import Outcome
+from lightgrasp.task.perceivers import box_of
+from lightgrasp.task.pick import AttemptResult
+
+
+class MaskFilePerceiver:
+    """Item masks from the instance labels shipped with replay frames.
+
+    A replay frame's ``S_labels.png`` (pixel value k = item ``names[k]``) gives the
+    wanted item's mask and every other labelled item as obstacles; a frame without
+    labels raises :class:`PerceptionError`. For offline and dry runs only: a live
+    camera has no label files.
+    """
+
+    name = "mask_files"
+
+    def __init__(self, camera: Any, *, min_pixels: int = 150) -> None:
+        self.camera = camera
+        self.min_pixels = int(min_pixels)
+
+    def observe(self, frame: Frame, item: str) -> ItemObservation:
+        from lightgrasp.hardware.replay import read_labels
+
+        rec = self.camera.record_for(frame)
+        labels = read_labels(rec)
+        if labels is None:
+            raise PerceptionError(f"replay frame {rec.stem} ships no labels for mask_files")
+        if labels.shape != frame.depth.shape:
+            raise PerceptionError(f"replay frame {rec.stem}: labels and depth differ in size")
+        ids = [k for k, v in rec.names.items() if v == item]
+        mask = np.isin(labels, ids) if ids else np.zeros(labels.shape, bool)
+        n = int(mask.sum())
+        if n < self.min_pixels:
+            raise ItemNotFoundError(f"{item} not in {rec.stem} ({n} px < {self.min_pixels})")
+        return ItemObservation(item, mask, (labels > 0) & ~mask, 1.0, box_of(mask))
+
+
+class EchoLog(EventLog):
+    """The task's event log that also prints state changes and verdicts as notes."""
+
+    def __init__(self, printer: Any) -> None:
+        super().__init__()
+        self._p = printer
+
+    def add(self, kind: str, **fields: Any) -> dict[str, Any]:
+        ev = super().add(kind, **fields)
+        note = self._p.note
+        if kind == "state":
+            note(f"-- {ev['state']}")
+        elif kind == "detection":
+            P = ", ".join(f"{v:.3f}" for v in ev["P_base"])
+            note(f"   {ev['item']}: {ev['pixels']} px, centre ({P}) m in the arm base frame")
+        elif kind == "gripper":
+            held = "object held" if ev["object_detected"] else "no object"
+            note(f"   gripper {ev['command']}: {held}, {ev['width_mm']:.1f} mm")
+        elif kind == "grasp":
+            cmd = ", ".join(f"{v:.4f}" for v in ev["command"])
+            note(f"   grasp {ev['posture']} / {ev['strategy']}: TCP [{cmd}]")
+        elif kind in ("fallback", "halt", "recover_failed"):
+            note(f"   {kind}: {', '.join(f'{k}={v}' for k, v in fields.items())}")
+        elif kind == "gate" and ev.get("verdict") == "refused":
+            note(f"   gate refused {ev['command']}: {ev['reason']}")
+        elif kind == "outcome":
+            note(f"== {ev['item']}: {ev['outcome']} {ev['reason']}".rstrip())
+        return ev
+
+
+@dataclass
+class RealRun:
+    """Everything one pick / pack session needs, built from the hardware YAML."""
+
+    task: Any
+    devices: Any
+    log: EventLog
+    printer: Any
+    site: Any
+    robot_cfg: Any
+    catalogue: Any
+
+    def close(self) -> None:
+        self.devices.close()
+
+
+def _model_perceiver(hw: Any, task_cfg: Any) -> Any:
+    """The ONNX detector + segmenter (ModelNotInstalledError when the files are missing)."""
+    from lightgrasp.task.model_perceiver import ModelPerceiver
+
+    kw: dict[str, Any] = {"models_dir": hw.perception.model_dir or None}
+    if hw.perception.pipeline:
+        kw["pipeline"] = hw.perception.pipeline
+    return ModelPerceiver.from_task_config(task_cfg, **kw)
+
+
+def make_perceiver(hw: Any, task_cfg: Any, camera: Any, kind: str | None = None) -> Any:
+    """``model``: the ONNX models; ``mask_files``: a replay frame's labels; ``auto``: the
+    models when their files exist, else the labels of a replay camera."""
+    from lightgrasp.hardware.replay import ReplayCamera
+
+    kind = kind or hw.perception.kind
+    is_replay = isinstance(camera, ReplayCamera)
+    if kind == "model":
+        return _model_perceiver(hw, task_cfg)
+    if kind == "auto":
+        try:
+            return _model_perceiver(hw, task_cfg)
+        except (ModelNotInstalledError, ImportError) as exc:
+            if not is_replay:
+                raise ModelNotInstalledError(
+                    f"perception auto: no model for the live camera ({exc}); install the "
+                    "models, or use a replay camera whose frames ship labels"
+                ) from None
+    if not is_replay:
+        raise InputError("perception mask_files needs a replay camera (camera.type: replay)")
+    return MaskFilePerceiver(camera, min_pixels=task_cfg.perception.min_mask_pixels)
+
+
+def build_run(
+    config: str | Path | None,
+    *,
+    dry_run: bool,
+    replay: str | Path | None = None,
+    stream: Any = None,
+    perception: str | None = None,
+) -> RealRun:
+    """Load the configs, build the devices (real or dry run) and the task on top."""
+    from lightgrasp.config.hardware import load_hardware_config
+    from lightgrasp.config.items import load_item_catalogue
+    from lightgrasp.config.robot import load_robot_config
+    from lightgrasp.config.task import load_task_config
+    from lightgrasp.config.world import load_world_config
+    from lightgrasp.hardware.dryrun import CommandPrinter
+    from lightgrasp.hardware.factory import build_devices, build_dry_run
+    from lightgrasp.kinematics import arm_from_config
+    from lightgrasp.task import GatedArm, PickAndPlace
+    from lightgrasp.task.site import site_from_world
+
+    hw = load_hardware_config(config)
+    robot_cfg = load_robot_config(hw.robot_config)
+    task_cfg = load_task_config(hw.task_config)
+    site = site_from_world(load_world_config(hw.world_config))
+    catalogue = load_item_catalogue(hw.items_config)
+    model = arm_from_config(robot_cfg.arm)
+    printer = CommandPrinter(stream)
+    if dry_run:
+        folder = replay if replay is not None else hw.dry_run_replay
+        if not folder:
+            raise InputError("--dry-run needs a replay folder (--replay or dry_run.replay_folder)")
+        devices = build_dry_run(
+            hw,
+            robot_cfg,
+            model,
+            printer=printer,
+            q0=site.observe_q_array,
+            start=site.start,
+            replay_folder=folder,
+        )
+    else:
+        devices = build_devices(hw, robot_cfg, model, start=site.start, printer=printer)
+        if replay is not None:
+            from lightgrasp.hardware.cameras import ReplayCamera
+
+            devices.camera = ReplayCamera(replay)
+    log = EchoLog(printer)
+    gated = GatedArm(devices.arm, robot_cfg, model, log)
+    task = PickAndPlace(
+        arm=gated,
+        gripper=devices.gripper,
+        base=devices.base,
+        camera=devices.camera,
+        perceiver=make_perceiver(hw, task_cfg, devices.camera, perception),
+        robot_cfg=robot_cfg,
+        arm_model=model,
+        task_cfg=task_cfg,
+        site=site,
+        log=log,
+    )
+    return RealRun(task, devices, log, printer, site, robot_cfg, catalogue)
+
+
+def prepare(run: RealRun) -> None:
+    """Activate and open the gripper, arm to the observe joints, base to the start."""
+    t, s = run.task, run.robot_cfg.speeds
+    run.printer.note("-- prepare")
+    activate = getattr(run.devices.gripper, "activate", None)
+    if activate is not None:
+        activate()
+    run.devices.gripper.open()
+    res = t.arm.move_j(
+        run.site.observe_q_array, speed=s.joint_rad_s, acceleration=s.joint_acc_rad_s2
+    )
+    if not res.completed:
+        raise HardwareError(f"arm could not reach the observe joints: {res.reason}")
+    res = run.devices.base.move_to(run.site.start)
+    if not res.completed:
+        raise HardwareError(f"base could not reach the start pose: {res.reason}")
+
+
+def run_item(run: RealRun, item: str) -> AttemptResult:
+    """One attempt; a device error mid-task halts the robot and is a critical error."""
+    try:
+        return run.task.run_item(item)
+    except HardwareError as exc:
+        run.task.arm.halt(f"hardware error: {exc}")
+        run.devices.base.stop()
+        run.task.halted = Outcome.CRITICAL_ERROR
+        run.log.add("outcome", item=item, outcome="critical_error", reason=str(exc))
+        return AttemptResult(item=item, outcome=Outcome.CRITICAL_ERROR, reason=str(exc))
+
+
+def result_summary(res: AttemptResult) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "item": res.item,
+        "outcome": res.outcome.value,
+        "reason": res.reason,
+        "states": res.states,
+        "exec_time_s": res.exec_time_s,
+    }
+    if res.grasp is not None:
+        g = res.grasp
+        out["grasp"] = {
+            "tcp_pose": [round(float(v), 5) for v in g.command],
+            "posture": g.posture,
+            "strategy": g.strategy,
+            "opening_mm": round(g.opening_width_m * 1000.0, 1),
+        }
+    return out
+
+
+def read_order(path: Path) -> list[str]:
+    """Item names from a YAML / JSON list (or ``{items: [...]}``) or one name a line."""
+    import yaml
+
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read the order file {path}: {exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError:
+        data = None
+    if isinstance(data, dict):
+        data = data.get("items")
+    if not isinstance(data, list):
+        lines = (ln.split("#", 1)[0].strip() for ln in text.splitlines())
+        data = [ln for ln in lines if ln]
+    items = [str(x).strip() for x in data if str(x).strip()]
+    if not items:
+        raise InputError(f"order file {path} names no items")
+    return items
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    for name, what in (("pick", "one item"), ("pack", "an order of items")):
+        p = sub.add_parser(
+            name,
+            help=f"pick and place {what} on the real robot (--dry-run: print, do not move)",
+            description=f"Run the pick-and-place task for {what} on the hardware named by "
+            "--config. --dry-run prints every command (UR moveJ / moveL with poses and "
+            "joints, Robotiq SET lines, MiR missions) over a replay camera and moves nothing.",
+        )
+        p.add_argument("--config", type=Path, default=None, help="hardware YAML "
+                       "(default: configs/robot-real.yaml)")  # fmt: skip
+        if name == "pick":
+            p.add_argument("--item", required=True, help="item name (configs/items.yaml)")
+        else:
+            p.add_argument(
+                "--order", type=Path, required=True, help="YAML / JSON list of items, or one a line"
+            )
+        p.add_argument("--dry-run", action="store_true", help="plan and print, move nothing")
+        p.add_argument("--replay", type=Path, default=None, help="replay folder for the camera")
+        p.add_argument(
+            "--perception",
+            choices=("auto", "model", "mask_files"),
+            default=None,
+            help="override perception.kind of the hardware YAML",
+        )
+        p.add_argument("--log", type=Path, default=None, help="write the event log (JSON lines)")
+        p.add_argument("--json", action="store_true", help="print the results as JSON "
+                       "(commands then go to stderr)")  # fmt: skip
+        p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from lightgrasp.task import write_jsonl
+
+    items = [args.item] if args.command == "pick" else read_order(args.order)
+    stream = sys.stderr if args.json else sys.stdout
+    session = build_run(
+        args.config,
+        dry_run=args.dry_run,
+        replay=args.replay,
+        stream=stream,
+        perception=args.perception,
+    )
+    for item in items:
+        session.catalogue.get(item)  # unknown names -> InputError before anything moves
+    results: list[AttemptResult] = []
+    try:
+        prepare(session)
+        for item in items:
+            res = run_item(session, item)
+            results.append(res)
+            if session.task.halted is not None:
+                break
+    finally:
+        session.close()
+        if args.log is not None:
+            write_jsonl(args.log, session.log.events)
+    summaries = [result_summary(r) for r in results]
+    if args.json:
+        print(json.dumps({"dry_run": args.dry_run, "results": summaries}, indent=2))
+    else:
+        n = len(session.printer.lines)
+        print(f"{'dry run: ' if args.dry_run else ''}{n} commands; " + "; ".join(
+            f"{s['item']}: {s['outcome']}" for s in summaries))  # fmt: skip
+    return 0 if results and all(r.outcome is Outcome.DELIVERED for r in results) else 1
