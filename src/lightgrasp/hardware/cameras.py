@@ -258,6 +258,15 @@ class RealSenseCamera:
                 f"realsense: pyrealsense2 is not importable ({exc}); install the 'robot' "
                 "extra (and Debian's libusb-1.0-0)"
             ) from exc
+        if not self.bag:
+            # pipeline.start() waits ~15 s for a device to appear: ask the context first
+            serials = [d.get_info(rs.camera_info.serial_number) for d in rs.context().devices]
+            if not serials:
+                raise CameraUnavailableError("realsense: No device connected")
+            if self.serial and str(self.serial) not in serials:
+                raise CameraUnavailableError(
+                    f"realsense: no device with serial {self.serial} (found {serials})"
+                )
         pipe, cfg = rs.pipeline(), rs.config()
         if self.bag:
             cfg.enable_device_from_file(self.bag, repeat_playback=False)

@@ -272,6 +272,7 @@ class MiREmulator:
 class _MiRHandler(BaseHTTPRequestHandler):
     server: _MiRHTTPServer
     protocol_version = "HTTP/1.1"
+    wbufsize = -1  # one send per response (no delayed-ACK stalls between header and body)
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - stdlib name
         pass

@@ -263,9 +263,10 @@ class MiRBase:
             state = self.client.mission_state(qid)
             if state == "Done":
                 break
-            if state in _FAILED:
-                return MotionResult(False, "mission_aborted", time.monotonic() - t0)
             why = self._blocked(self.client.status())
+            if state in _FAILED:
+                reason = why if why in ("emergency_stop", "base_error") else "mission_aborted"
+                return MotionResult(False, reason, time.monotonic() - t0)
             if why in ("emergency_stop", "base_error"):
                 self.stop()
                 return MotionResult(False, why, time.monotonic() - t0)
