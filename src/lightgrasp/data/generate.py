@@ -1,0 +1,252 @@
+"""Generate a dataset split (or a shard of it) over worker processes, resumably.
+
+Frames whose meta file exists are skipped, so an interrupted run continues where it
+stopped, and shards rendered elsewhere can be copied in (see
+:mod:`lightgrasp.data.layout`). ``workers > 1`` starts that many processes (``spawn``),
+each with its own :class:`~lightgrasp.data.render.FrameRenderer`; the frames do not
+depend on which process renders them.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import time
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from lightgrasp.data.config import DatasetConfig, load_dataset_config
+from lightgrasp.data.layout import (
+    TASKS,
+    count_frames,
+    frame_done,
+    link_all_images,
+    prepare_root,
+    read_summary,
+    write_data_yamls,
+    write_frame,
+    write_summary,
+)
+from lightgrasp.data.seeds import SPLITS, Shard, check_count, check_seed, check_split
+from lightgrasp.errors import InputError
+
+
+@dataclass(frozen=True)
+class GenerateOptions:
+    out: Path
+    split: str
+    num: int
+    seed: int = 0
+    workers: int = 1
+    shard: Shard = Shard(1, 1)
+    out_size: tuple[int, int] | None = None
+    config_path: str | None = None
+    robot_config: str | None = None
+    world_config: str | None = None
+    task_config: str | None = None
+    items_config: str | None = None
+    save_depth: bool = False
+
+    def __post_init__(self) -> None:
+        check_split(self.split)
+        check_count(self.num)
+        check_seed(self.seed)
+        if (
+            isinstance(self.workers, bool)
+            or not isinstance(self.workers, int)
+            or not (1 <= self.workers <= 64)
+        ):
+            raise InputError(f"workers must be an integer in [1, 64], got {self.workers!r}")
+        if self.out_size is not None:
+            w, h = self.out_size
+            if not (32 <= w <= 4096 and 32 <= h <= 4096):
+                raise InputError(f"image size must be within 32..4096 pixels, got {w}x{h}")
+
+
+def parse_size(text: str | None) -> tuple[int, int] | None:
+    """``"672x376"`` -> (672, 376); ``None`` -> None (the camera's size)."""
+    if text is None:
+        return None
+    parts = str(text).lower().split("x")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        return (int(parts[0]), int(parts[1]))
+    except ValueError:
+        raise InputError(f"--imgsz must be WIDTHxHEIGHT (e.g. 672x376), got {text!r}") from None
+
+
+# ---------------------------------------------------------------------- per process
+_RENDERER: Any = None
+_CTX: dict[str, Any] = {}
+
+
+def _init_worker(opts: GenerateOptions) -> None:
+    global _RENDERER
+    from lightgrasp.config.items import load_item_catalogue
+    from lightgrasp.config.robot import load_robot_config
+    from lightgrasp.config.task import load_task_config
+    from lightgrasp.config.world import load_world_config
+    from lightgrasp.data.render import FrameRenderer
+
+    cfg = load_dataset_config(opts.config_path)
+    _RENDERER = FrameRenderer(
+        cfg,
+        robot_cfg=load_robot_config(opts.robot_config),
+        world_cfg=load_world_config(opts.world_config),
+        task_cfg=load_task_config(opts.task_config),
+        catalogue=load_item_catalogue(opts.items_config),
+        out_size=opts.out_size,
+        with_depth=opts.save_depth,
+    )
+    _CTX["opts"] = opts
+    _CTX["cfg"] = cfg
+
+
+def _render_one(index: int) -> tuple[int, int, float]:
+    """Render and write one frame; returns (index, labels, seconds)."""
+    opts: GenerateOptions = _CTX["opts"]
+    cfg: DatasetConfig = _CTX["cfg"]
+    t0 = time.perf_counter()
+    sample = _RENDERER.render(opts.split, index, opts.seed)
+    write_frame(opts.out, sample, fmt=cfg.image_format, quality=cfg.jpeg_quality)
+    return index, len(sample.labels), time.perf_counter() - t0
+
+
+def _close_worker() -> None:
+    global _RENDERER
+    if _RENDERER is not None:
+        _RENDERER.close()
+        _RENDERER = None
+
+
+def _results(opts: GenerateOptions, todo: list[int]) -> Iterator[tuple[int, int, float]]:
+    if not todo:
+        return
+    if opts.workers == 1 or len(todo) == 1:
+        _init_worker(opts)
+        try:
+            for i in todo:
+                yield _render_one(i)
+        finally:
+            _close_worker()
+        return
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(min(opts.workers, len(todo)), initializer=_init_worker, initargs=(opts,)) as pool:
+        yield from pool.imap_unordered(_render_one, todo, chunksize=4)
+
+
+# ---------------------------------------------------------------------- driver
+def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, Any]:
+    """Render the missing frames of ``opts.shard`` of ``opts.split``; update the
+    ``data.yaml`` files and ``dataset.json``; returns the run's statistics."""
+    from lightgrasp.bench.progress import progress_bar
+    from lightgrasp.config.items import load_item_catalogue
+
+    cfg = load_dataset_config(opts.config_path)  # validate before starting processes
+    class_names = load_item_catalogue(opts.items_config).names()
+    prepare_root(opts.out)
+    summary = read_summary(opts.out)
+    if summary.get("seed", opts.seed) != opts.seed:
+        raise InputError(
+            f"{opts.out} holds frames of seed {summary['seed']}, not {opts.seed}: "
+            "use another --out or the same --seed"
+        )
+    indices = opts.shard.indices(opts.num)
+    todo = [i for i in indices if not frame_done(opts.out, opts.split, i)]
+    t0 = time.perf_counter()
+    labels = 0
+    per_frame: list[float] = []
+    with progress_bar(
+        len(todo), f"dataset {opts.split} {opts.shard}", enabled=show_progress
+    ) as bar:
+        for index, n, dt in _results(opts, todo):
+            labels += n
+            per_frame.append(dt)
+            bar.advance(status=f"frame {index}: {n} labels")
+    wall = time.perf_counter() - t0
+    write_data_yamls(opts.out, class_names)
+    counts = count_frames(opts.out)
+    stats = {
+        "split": opts.split,
+        "shard": str(opts.shard),
+        "frames_requested": len(indices),
+        "frames_rendered": len(todo),
+        "frames_skipped": len(indices) - len(todo),
+        "labels": labels,
+        "wall_s": round(wall, 2),
+        "workers": opts.workers,
+        "s_per_frame_wall": round(wall / len(todo), 4) if todo else None,
+        "s_per_frame_process": round(sum(per_frame) / len(per_frame), 4) if per_frame else None,
+    }
+    runs = list(summary.get("runs", []))
+    runs.append(stats)
+    summary.update(
+        {
+            "seed": opts.seed,
+            "classes": list(class_names),
+            "config": cfg.source,
+            "image_format": cfg.image_format,
+            "size": list(opts.out_size) if opts.out_size else None,
+            "requested": dict(summary.get("requested", {}), **{opts.split: opts.num}),
+            "frames": counts,
+            "runs": runs[-50:],
+        }
+    )
+    write_summary(opts.out, summary)
+    return stats
+
+
+def merge(dest: Path, sources: Iterable[Path], class_names: tuple[str, ...]) -> dict[str, int]:
+    """Copy the frames of ``sources`` (dataset folders, e.g. shards made elsewhere) into
+    ``dest``; identical files are skipped, a name clash with different bytes is an
+    error. Rewrites the ``data.yaml`` files; returns the frame counts."""
+    import filecmp
+    import shutil
+
+    prepare_root(dest)
+    dest_seed = read_summary(dest).get("seed")
+    copied = 0
+    for src in sources:
+        src = Path(src)
+        if not (src / "meta").is_dir():
+            raise InputError(f"{src} is not a lightgrasp dataset (no meta/ folder)")
+        seed = read_summary(src).get("seed")
+        if dest_seed is not None and seed is not None and seed != dest_seed:
+            raise InputError(f"{src} was made with seed {seed}, {dest} with seed {dest_seed}")
+        dest_seed = dest_seed if dest_seed is not None else seed
+        for sub in (
+            "images",
+            "instances",
+            "depth",
+            *(f"{t}/labels" for t in TASKS),
+            "meta",
+        ):  # meta last: the completion markers
+            base = src / sub
+            if not base.is_dir():
+                continue
+            for f in sorted(base.rglob("*")):
+                if not f.is_file() or f.name.startswith("."):
+                    continue
+                target = dest / sub / f.relative_to(base)
+                if target.exists():
+                    if not filecmp.cmp(f, target, shallow=False):
+                        raise InputError(f"{target} exists with different content than {f}")
+                    continue
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(f, target)
+                copied += 1
+    link_all_images(dest)
+    write_data_yamls(dest, class_names)
+    counts = count_frames(dest)
+    summary = read_summary(dest)
+    summary.update({"seed": dest_seed, "classes": list(class_names), "frames": counts})
+    write_summary(dest, summary)
+    counts["files_copied"] = copied
+    return counts
+
+
+def splits_for(split: str) -> tuple[str, ...]:
+    """``all`` -> every split; otherwise the one split."""
+    return SPLITS if split == "all" else (check_split(split),)

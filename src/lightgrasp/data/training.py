@@ -1,0 +1,487 @@
+"""Train YOLO11n models on a lightgrasp dataset, export ONNX, write the model card.
+
+Ultralytics (and torch) are imported lazily, inside :func:`import_ultralytics`: only the
+``train`` extra has them. Models are built from the architecture YAML (``yolo11n.yaml``
+/ ``yolo11n-seg.yaml``, ``pretrained=False``: no weights are downloaded) and trained on
+the CPU with ``plots=False, amp=False``.
+
+Resuming: Ultralytics writes ``<project>/<name>/weights/last.pt`` after every epoch; a
+callback copies it (atomically) to ``<checkpoint_dir>/<name>_last.pt`` together with
+``results.csv``, so a later session can resume even when the run folder is gone:
+``resume=True`` continues from the last finished epoch with the optimizer state.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from lightgrasp.errors import InputError, LightgraspError
+
+MODEL_YAMLS = {"det": "yolo11n.yaml", "seg": "yolo11n-seg.yaml", "seg-items": "yolo11n-seg.yaml"}
+"""Model kind -> Ultralytics architecture YAML (and the dataset's label set)."""
+DEFAULT_PROJECT = Path("/work/datasets/runs")
+CAMERA_SIZE = (672, 376)  # ZED 2i WVGA (width, height)
+TRAIN_EXTRA_HINT = (
+    "install the train extra: pip install 'lightgrasp[train]' (ultralytics, onnx, onnxslim), "
+    "or run it with the training venv: PYTHONPATH=src /work/venv-train/bin/python -m "
+    "lightgrasp.cli.main train ..."
+)
+
+
+class TrainExtraMissingError(LightgraspError):
+    """Ultralytics (the ``train`` extra) is not installed."""
+
+
+def import_ultralytics() -> Any:
+    """The ``ultralytics`` module, or :class:`TrainExtraMissingError`."""
+    import importlib
+
+    try:
+        return importlib.import_module("ultralytics")
+    except ImportError as exc:
+        raise TrainExtraMissingError(
+            f"ultralytics is not importable ({exc}): {TRAIN_EXTRA_HINT}"
+        ) from None
+
+
+def letterbox_shape(
+    imgsz: int, size: tuple[int, int] = CAMERA_SIZE, stride: int = 32
+) -> tuple[int, int]:
+    """(height, width) of the ONNX input for square training size ``imgsz``: the camera
+    frame letterboxed to ``imgsz`` on its long side, the short side padded to ``stride``
+    (672x376 at 320 -> (192, 320); at 672 -> (384, 672))."""
+    w, h = size
+    scale = imgsz / max(w, h)
+    sw, sh = round(w * scale), round(h * scale)
+    pad = lambda v: int(-(-v // stride) * stride)  # noqa: E731
+    return (pad(sh), pad(sw))
+
+
+@dataclass(frozen=True)
+class TrainOptions:
+    data: Path
+    model: str
+    imgsz: int
+    epochs: int
+    out: Path  # model stem: <out>.onnx, <out>.md, <out>.json
+    resume: bool = False
+    fresh: bool = False
+    batch: int = 16
+    workers: int = 0
+    threads: int = 1
+    project: Path = DEFAULT_PROJECT
+    checkpoint_dir: Path | None = None
+    export_imgsz: tuple[int, int] | None = None
+    opset: int = 12
+    weights: Path | None = None
+    patience: int = 100
+    seed: int = 0
+    train: bool = True
+    export: bool = True
+    evaluate: bool = True
+    command: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.model not in MODEL_YAMLS:
+            raise InputError(f"--model must be one of {', '.join(MODEL_YAMLS)}, got {self.model!r}")
+        if not (32 <= self.imgsz <= 1280 and self.imgsz % 32 == 0):
+            raise InputError(f"--imgsz must be a multiple of 32 in [32, 1280], got {self.imgsz}")
+        if not 1 <= self.epochs <= 10000:
+            raise InputError(f"--epochs must be in [1, 10000], got {self.epochs}")
+        if not 1 <= self.batch <= 1024:
+            raise InputError(f"--batch must be in [1, 1024], got {self.batch}")
+        if not 0 <= self.workers <= 8:
+            raise InputError(f"--workers must be in [0, 8], got {self.workers}")
+        if not 1 <= self.threads <= 64:
+            raise InputError(f"--threads must be in [1, 64], got {self.threads}")
+        if not 12 <= self.opset <= 17:
+            raise InputError(f"--opset must be in [12, 17], got {self.opset}")
+        if self.resume and self.fresh:
+            raise InputError("--resume and --fresh exclude each other")
+        if self.resume and self.weights is not None:
+            raise InputError("--resume continues the run's own checkpoint: drop --weights")
+        if self.export_imgsz is not None:
+            h, w = self.export_imgsz
+            if not (h % 32 == 0 and w % 32 == 0 and 32 <= h <= 1280 and 32 <= w <= 1280):
+                raise InputError(f"--export-imgsz must be HxW multiples of 32, got {h}x{w}")
+        if self.out.suffix not in ("", ".onnx"):
+            raise InputError(
+                f"--out is the model path without extension (or .onnx), got {self.out}"
+            )
+
+    @property
+    def name(self) -> str:
+        return self.out.with_suffix("").name
+
+    @property
+    def stem(self) -> Path:
+        return self.out.with_suffix("")
+
+    @property
+    def run_dir(self) -> Path:
+        return self.project / self.name
+
+    @property
+    def ckpt_dir(self) -> Path:
+        return (
+            self.checkpoint_dir
+            if self.checkpoint_dir is not None
+            else self.stem.parent / "checkpoints"
+        )
+
+    @property
+    def onnx_shape(self) -> tuple[int, int]:
+        return self.export_imgsz if self.export_imgsz is not None else letterbox_shape(self.imgsz)
+
+
+def resolve_data_yaml(data: Path, model: str) -> Path:
+    """``--data``: a data.yaml, or a dataset folder holding ``<label set>/data.yaml``."""
+    if data.is_file():
+        if data.suffix not in (".yaml", ".yml"):
+            raise InputError(f"--data {data}: expected a data.yaml or a dataset folder")
+        return data
+    for cand in (data / model / "data.yaml", data / "data.yaml"):
+        if cand.is_file():
+            return cand
+    raise InputError(
+        f"--data {data}: no {model}/data.yaml there (make one with `lightgrasp dataset`)"
+    )
+
+
+def dataset_summary(data_yaml: Path) -> dict[str, Any]:
+    """The generator's dataset.json beside the label set (empty when absent)."""
+    for p in (data_yaml.parent.parent / "dataset.json", data_yaml.parent / "dataset.json"):
+        if p.is_file():
+            try:
+                return json.loads(p.read_text(encoding="utf-8"))
+            except (OSError, json.JSONDecodeError):
+                return {}
+    return {}
+
+
+def _copy_atomic(src: Path, dst: Path) -> None:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.with_name(f".{dst.name}.tmp")
+    shutil.copyfile(src, tmp)
+    os.replace(tmp, dst)
+
+
+SLIM_KEY = "lightgrasp_slim_optimizer"
+
+
+def slim_checkpoint(src: Path, dst: Path) -> Path:
+    """Copy an Ultralytics ``last.pt`` with its optimizer moments stored as bfloat16.
+
+    YOLO11n's AdamW state is 21 MB of float32; bfloat16 halves it (16 MB in all, small
+    enough to commit) and keeps float32's exponent range, so the tiny second moments do
+    not underflow as they would in float16. :func:`restore_checkpoint` undoes it."""
+    import torch
+
+    ckpt = torch.load(src, map_location="cpu", weights_only=False)
+    opt = ckpt.get("optimizer")
+    if isinstance(opt, dict) and "state" in opt:
+        for state in opt["state"].values():
+            for k, v in state.items():
+                if torch.is_tensor(v) and v.is_floating_point() and v.numel() > 1:
+                    state[k] = v.to(torch.bfloat16)
+        ckpt[SLIM_KEY] = True
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.with_name(f".{dst.name}.tmp")
+    torch.save(ckpt, tmp)
+    os.replace(tmp, dst)
+    return dst
+
+
+def restore_checkpoint(src: Path, dst: Path) -> Path:
+    """Inverse of :func:`slim_checkpoint` (a plain checkpoint is copied as is)."""
+    import torch
+
+    ckpt = torch.load(src, map_location="cpu", weights_only=False)
+    if not ckpt.pop(SLIM_KEY, False):
+        _copy_atomic(src, dst)
+        return dst
+    for state in ckpt["optimizer"]["state"].values():
+        for k, v in state.items():
+            if torch.is_tensor(v) and v.dtype == torch.bfloat16:
+                state[k] = v.to(torch.float32)
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.with_name(f".{dst.name}.tmp")
+    torch.save(ckpt, tmp)
+    os.replace(tmp, dst)
+    return dst
+
+
+def _checkpoint_callback(opts: TrainOptions) -> Any:
+    def on_model_save(trainer: Any) -> None:
+        last = Path(trainer.last)
+        if last.is_file():
+            slim_checkpoint(last, opts.ckpt_dir / f"{opts.name}_last.pt")
+        csv = Path(trainer.save_dir) / "results.csv"
+        if csv.is_file():
+            _copy_atomic(csv, opts.ckpt_dir / f"{opts.name}_results.csv")
+
+    return on_model_save
+
+
+def _checkpoint_epoch(path: Path) -> int:
+    """Epoch stored in an Ultralytics checkpoint (-1: a finished, stripped one)."""
+    import torch
+
+    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    return int(ckpt.get("epoch", -1))
+
+
+def _set_threads(threads: int) -> None:
+    import torch
+
+    torch.set_num_threads(threads)
+    # Ultralytics' select_device() resets torch's threads to its NUM_THREADS
+    # (cpu_count - 1 = 1 on two cores); make it use ours.
+    import ultralytics.utils.torch_utils as tu
+
+    tu.NUM_THREADS = threads
+
+
+def train_model(opts: TrainOptions) -> dict[str, Any]:
+    """Train (or resume), export and evaluate; returns what the model card records."""
+    ul = import_ultralytics()
+    data_yaml = resolve_data_yaml(opts.data, opts.model)
+    _set_threads(opts.threads)
+    last = opts.run_dir / "weights" / "last.pt"
+    saved = opts.ckpt_dir / f"{opts.name}_last.pt"
+    t0 = time.perf_counter()
+    trained = False
+    if opts.train:
+        if opts.resume:
+            if not last.is_file() and saved.is_file():
+                restore_checkpoint(saved, last)  # a later session: the run folder is gone
+                csv = opts.ckpt_dir / f"{opts.name}_results.csv"
+                if csv.is_file() and not (opts.run_dir / "results.csv").is_file():
+                    _copy_atomic(csv, opts.run_dir / "results.csv")
+            if not last.is_file():
+                raise InputError(f"--resume: no checkpoint at {last} or {saved}")
+            if _checkpoint_epoch(last) >= 0:
+                model = ul.YOLO(str(last))
+                model.add_callback("on_model_save", _checkpoint_callback(opts))
+                model.train(resume=True, workers=opts.workers, device="cpu", plots=False)
+                trained = True
+        else:
+            if last.is_file() and not opts.fresh:
+                raise InputError(
+                    f"{opts.run_dir} already holds a run: pass --resume to continue it or "
+                    "--fresh to start again"
+                )
+            start = str(opts.weights) if opts.weights is not None else MODEL_YAMLS[opts.model]
+            model = ul.YOLO(start)
+            model.add_callback("on_model_save", _checkpoint_callback(opts))
+            model.train(
+                data=str(data_yaml),
+                imgsz=opts.imgsz,
+                epochs=opts.epochs,
+                batch=opts.batch,
+                workers=opts.workers,
+                device="cpu",
+                pretrained=False,
+                plots=False,
+                amp=False,
+                project=str(opts.project.resolve()),
+                name=opts.name,
+                exist_ok=True,
+                seed=opts.seed,
+                deterministic=True,
+                patience=opts.patience,
+                warmup_epochs=min(3.0, max(opts.epochs / 10, 0.5)),
+                close_mosaic=min(10, max(opts.epochs // 5, 1)),
+                verbose=True,
+                **opts.extra,
+            )
+            trained = True
+    train_s = time.perf_counter() - t0
+    best = opts.run_dir / "weights" / "best.pt"
+    weights = best if best.is_file() else last
+    if not weights.is_file():
+        raise InputError(f"no trained weights in {opts.run_dir / 'weights'}")
+    record: dict[str, Any] = {
+        "name": opts.name,
+        "model": opts.model,
+        "architecture": MODEL_YAMLS[opts.model],
+        "weights": str(weights),
+        "data_yaml": str(data_yaml),
+        "train_imgsz": opts.imgsz,
+        "train_seconds_this_call": round(train_s, 1) if trained else 0.0,
+    }
+    record.update(_run_facts(opts.run_dir))
+    if opts.export:
+        record.update(export_onnx(ul, weights, opts))
+    if opts.evaluate:
+        record["test"] = evaluate(ul, weights, data_yaml, opts)
+    write_model_card(opts, record, dataset_summary(data_yaml))
+    return record
+
+
+def _run_facts(run_dir: Path) -> dict[str, Any]:
+    """Epochs done and the last validation metrics, from the run's results.csv."""
+    import csv
+
+    p = run_dir / "results.csv"
+    if not p.is_file():
+        return {}
+    with open(p, newline="", encoding="utf-8") as f:
+        rows = [{k.strip(): v.strip() for k, v in r.items()} for r in csv.DictReader(f)]
+    if not rows:
+        return {}
+    last = rows[-1]
+    facts: dict[str, Any] = {"epochs_done": int(float(last.get("epoch", len(rows))))}
+    facts["train_time_s"] = float(last["time"]) if last.get("time") else None
+    facts["val_last"] = {k: float(v) for k, v in last.items() if k.startswith("metrics/") and v}
+    return facts
+
+
+def export_onnx(ul: Any, weights: Path, opts: TrainOptions) -> dict[str, Any]:
+    """ONNX export (static shape, onnxslim) copied to ``<out>.onnx``."""
+    h, w = opts.onnx_shape
+    model = ul.YOLO(str(weights))
+    produced = Path(
+        model.export(
+            format="onnx",
+            imgsz=[h, w],
+            opset=opts.opset,
+            simplify=True,
+            dynamic=False,
+            half=False,
+            device="cpu",
+        )
+    )
+    dst = opts.stem.with_suffix(".onnx")
+    _copy_atomic(produced, dst)
+    digest = hashlib.sha256(dst.read_bytes()).hexdigest()
+    return {
+        "onnx": str(dst),
+        "onnx_input": [1, 3, h, w],
+        "onnx_opset": opts.opset,
+        "onnx_bytes": dst.stat().st_size,
+        "onnx_sha256": digest,
+    }
+
+
+def evaluate(ul: Any, weights: Path, data_yaml: Path, opts: TrainOptions) -> dict[str, Any]:
+    """mAP50 and mAP50-95 on the test split (boxes; masks too for segmenters)."""
+    model = ul.YOLO(str(weights))
+    metrics = model.val(
+        data=str(data_yaml),
+        split="test",
+        imgsz=opts.imgsz,
+        batch=opts.batch,
+        workers=opts.workers,
+        device="cpu",
+        plots=False,
+        project=str(opts.project.resolve()),
+        name=f"{opts.name}_test",
+        exist_ok=True,
+        verbose=False,
+    )
+    out = {"box_map50": float(metrics.box.map50), "box_map50_95": float(metrics.box.map)}
+    if getattr(metrics, "seg", None) is not None and opts.model != "det":
+        out.update(
+            {"mask_map50": float(metrics.seg.map50), "mask_map50_95": float(metrics.seg.map)}
+        )
+    out["images"] = int(getattr(metrics, "seen", 0) or 0) or None
+    return out
+
+
+def _names(data_yaml: Path) -> list[str]:
+    import yaml
+
+    data = yaml.safe_load(data_yaml.read_text(encoding="utf-8")) or {}
+    names = data.get("names", {})
+    if isinstance(names, dict):
+        return [str(names[k]) for k in sorted(names)]
+    return [str(n) for n in names]
+
+
+def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[str, Any]) -> Path:
+    """``<out>.md`` (for people) and ``<out>.json`` (for programs)."""
+    from lightgrasp.io import atomic_write_text
+
+    names = _names(Path(record["data_yaml"]))
+    record = dict(
+        record,
+        classes=names,
+        dataset=summary
+        and {
+            "seed": summary.get("seed"),
+            "frames": summary.get("frames"),
+            "image_format": summary.get("image_format"),
+            "config": summary.get("config"),
+        },
+    )
+    record["command"] = opts.command
+    atomic_write_text(opts.stem.with_suffix(".json"), json.dumps(record, indent=2) + "\n")
+    test = record.get("test", {})
+    frames = (summary or {}).get("frames", {})
+
+    def metric(key: str) -> str:
+        v = test.get(key)
+        return "not measured" if v is None else f"{v:.3f}"
+
+    kind = {
+        "det": "detector over the item classes",
+        "seg": "class-agnostic segmenter (one class, plays FastSAM's role)",
+        "seg-items": "one-stage segmenter over the item classes (detection + mask)",
+    }[opts.model]
+    h, w = opts.onnx_shape
+    lines = [
+        f"# {opts.name}",
+        "",
+        f"YOLO11n {kind}, trained from the architecture YAML `{MODEL_YAMLS[opts.model]}` "
+        "(no pretrained weights) on frames rendered by `lightgrasp dataset` "
+        "(docs/dataset.md). Ultralytics is AGPL-3.0 and says trained weights are too.",
+        "",
+        "| | |",
+        "|---|---|",
+        f"| file | `{Path(record.get('onnx', opts.stem.with_suffix('.onnx'))).name}`"
+        + (
+            f" ({record['onnx_bytes'] / 1e6:.1f} MB, sha256 `{record['onnx_sha256'][:16]}...`)"
+            if "onnx_bytes" in record
+            else " (not exported)"
+        )
+        + " |",
+        f"| input | 1x3x{h}x{w} float32 RGB in [0, 1], letterboxed (pad 114), static shape, "
+        f"opset {opts.opset} |",
+        f"| training size | {opts.imgsz} (square mosaics); the 672x376 camera frame "
+        f"letterboxes to {w}x{round(376 * w / 672)} |",
+        f"| classes ({len(names)}) | {', '.join(f'{k} {n}' for k, n in enumerate(names))} |",
+        f"| training data | seed {summary.get('seed', '?')}: train {frames.get('train', '?')}, "
+        f"val {frames.get('val', '?')}, test {frames.get('test', '?')} frames |",
+        f"| epochs | {record.get('epochs_done', '?')} of {opts.epochs} |",
+        f"| test mAP50 (box) | {metric('box_map50')} |",
+        f"| test mAP50-95 (box) | {metric('box_map50_95')} |",
+    ]
+    if opts.model != "det":
+        lines += [
+            f"| test mAP50 (mask) | {metric('mask_map50')} |",
+            f"| test mAP50-95 (mask) | {metric('mask_map50_95')} |",
+        ]
+    lines += [
+        f"| training time | {record.get('train_time_s') or '?'} s "
+        f"(CPU, {opts.threads} torch thread(s)) |",
+        "",
+        "Reproduce (after generating the dataset, see `scripts/train_models.sh`):",
+        "",
+        "```",
+        opts.command or "(command not recorded)",
+        "```",
+        "",
+        'Metrics: `model.val(split="test")` at the training size on the held-out test split '
+        "(frame seeds disjoint from train and val).",
+        "",
+    ]
+    return atomic_write_text(opts.stem.with_suffix(".md"), "\n".join(lines))

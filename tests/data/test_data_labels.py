@@ -1,0 +1,139 @@
+"""YOLO boxes and polygons from masks, the visibility rule, the training helpers."""
+
+import numpy as np
+import pytest
+
+from lightgrasp.data.labels import (
+    ObjectLabel,
+    detection_line,
+    iou,
+    keep_label,
+    mask_box,
+    mask_polygon,
+    parse_label_file,
+    rasterize_polygon,
+    segmentation_line,
+)
+from lightgrasp.data.training import TrainOptions, letterbox_shape, resolve_data_yaml
+from lightgrasp.errors import InputError
+
+
+def _ellipse(h: int, w: int, cx: float, cy: float, a: float, b: float, angle: float) -> np.ndarray:
+    import cv2
+
+    m = np.zeros((h, w), np.uint8)
+    cv2.ellipse(m, (int(cx), int(cy)), (int(a), int(b)), angle, 0, 360, 1, -1)
+    return m.astype(bool)
+
+
+def test_box_of_a_rectangle_is_exact() -> None:
+    m = np.zeros((100, 200), bool)
+    m[10:30, 50:90] = True
+    cx, cy, w, h = mask_box(m)
+    assert (cx, cy, w, h) == pytest.approx((70 / 200, 20 / 100, 40 / 200, 20 / 100))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_polygons_rasterise_back_to_the_mask(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    h, w = 376, 672
+    m = _ellipse(
+        h,
+        w,
+        rng.uniform(50, 620),
+        rng.uniform(40, 330),
+        rng.uniform(4, 60),
+        rng.uniform(4, 60),
+        rng.uniform(0, 180),
+    )
+    poly = mask_polygon(m, 1.0)
+    assert poly is not None and poly.shape[1] == 2 and len(poly) >= 3
+    assert ((poly >= 0) & (poly <= 1)).all()
+    assert iou(rasterize_polygon(poly, h, w), m) > 0.8
+
+
+def test_polygon_keeps_the_largest_component() -> None:
+    m = np.zeros((50, 50), bool)
+    m[5:10, 5:10] = True
+    m[20:45, 20:45] = True
+    poly = mask_polygon(m, 1.0)
+    back = rasterize_polygon(poly, 50, 50)
+    assert iou(back, m[:, :] & (np.arange(50)[:, None] >= 20)) > 0.9
+
+
+def test_degenerate_masks_give_no_polygon() -> None:
+    m = np.zeros((20, 20), bool)
+    assert mask_polygon(m) is None
+    m[5, 5] = True
+    assert mask_polygon(m) is None
+    with pytest.raises(InputError):
+        mask_box(np.zeros((4, 4), bool))
+    with pytest.raises(InputError):
+        mask_box(np.zeros((4, 4, 3), bool))
+
+
+@pytest.mark.parametrize(
+    "pixels, full, keep",
+    [
+        (40, 40, True),
+        (39, 39, False),
+        (300, 1000, True),
+        (299, 1000, False),
+        (500, 0, False),
+        (120, 100, True),
+    ],
+)
+def test_visibility_rule(pixels: int, full: int, keep: bool) -> None:
+    assert keep_label(pixels, full, min_pixels=40, min_fraction=0.3) is keep
+
+
+def test_label_lines_round_trip() -> None:
+    poly = np.array([[0.1, 0.2], [0.3, 0.2], [0.3, 0.4]])
+    lab = ObjectLabel(3, "egg_toy", 1, (0.2, 0.3, 0.2, 0.2), poly, 100, 1.0)
+    ((c, box),) = parse_label_file(detection_line(lab) + "\n")
+    assert c == 3 and box == pytest.approx([0.2, 0.3, 0.2, 0.2])
+    ((c, vals),) = parse_label_file(segmentation_line(lab, class_id=0))
+    assert c == 0 and vals.reshape(-1, 2) == pytest.approx(poly)
+    with pytest.raises(InputError):
+        ObjectLabel(0, "x", 1, (0, 0, 0, 0), np.zeros((2, 2)), 1, 1.0)
+    with pytest.raises(InputError):
+        parse_label_file("a b c")
+
+
+def test_letterbox_shape_of_the_camera_frame() -> None:
+    assert letterbox_shape(320) == (192, 320)
+    assert letterbox_shape(640) == (384, 640)
+    assert letterbox_shape(672) == (384, 672)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"model": "cls"},
+        {"imgsz": 300},
+        {"epochs": 0},
+        {"batch": 0},
+        {"threads": 0},
+        {"opset": 18},
+        {"resume": True, "fresh": True},
+        {"export_imgsz": (190, 320)},
+        {"out": "models/x.pt"},
+    ],
+)
+def test_bad_train_options(kw, tmp_path) -> None:
+    from pathlib import Path
+
+    args = {"data": tmp_path, "model": "det", "imgsz": 320, "epochs": 1, "out": Path("models/x")}
+    args.update(kw)
+    args["out"] = Path(args["out"])
+    with pytest.raises(InputError):
+        TrainOptions(**args)
+
+
+def test_data_yaml_resolution(tmp_path) -> None:
+    (tmp_path / "seg").mkdir()
+    (tmp_path / "seg" / "data.yaml").write_text("nc: 1\n")
+    assert resolve_data_yaml(tmp_path, "seg") == tmp_path / "seg" / "data.yaml"
+    assert resolve_data_yaml(tmp_path / "seg" / "data.yaml", "det").name == "data.yaml"
+    with pytest.raises(InputError):
+        resolve_data_yaml(tmp_path, "det")
