@@ -69,9 +69,12 @@ class EchoLog(EventLog):
     def __init__(self, printer: Any) -> None:
         super().__init__()
         self._p = printer
+        self.listeners: list[Any] = []  # callables(event dict), e.g. the ROS status topic
 
     def add(self, kind: str, **fields: Any) -> dict[str, Any]:
         ev = super().add(kind, **fields)
+        for listener in self.listeners:
+            listener(ev)
         note = self._p.note
         if kind == "state":
             note(f"-- {ev['state']}")
@@ -252,6 +255,28 @@ def result_summary(res: AttemptResult) -> dict[str, Any]:
             "opening_mm": round(g.opening_width_m * 1000.0, 1),
         }
     return out
+
+
+def annotated_image(res: AttemptResult) -> np.ndarray | None:
+    """The near frame (RGB) with the mask contour, PCA axes and the grasp, or None."""
+    from lightgrasp.errors import LightgraspError
+    from lightgrasp.perception import draw_pose, estimate_pose
+
+    near = res.near
+    if near is None:
+        return None
+    try:
+        pose2d = res.grasp.pose2d if res.grasp is not None else estimate_pose(near.observation.mask)
+    except LightgraspError:
+        return None
+    return draw_pose(
+        near.frame.rgb,
+        pose2d,
+        grasp=res.grasp,
+        intrinsics=near.frame.intrinsics,
+        cam2base=near.cam2base,
+        order="rgb",
+    )
 
 
 def read_order(path: Path) -> list[str]:
