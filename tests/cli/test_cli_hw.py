@@ -127,3 +127,29 @@ def test_live_camera_without_models_is_a_clear_error(tmp_path: Path, capsys) -> 
         make_perceiver(hw, load_task_config(), object(), "auto")
     except ModelNotInstalledError as exc:
         assert "no model for the live camera" in str(exc)
+
+
+def test_loopback_module_serves_a_hw_check(tmp_path: Path, capsys) -> None:
+    """``python -m lightgrasp.hardware.loopback --write-config`` (the demo) started by hand."""
+    import subprocess
+    import sys
+    import time
+
+    pytest.importorskip("httpx")
+    cfg = tmp_path / "demo.yaml"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "lightgrasp.hardware.loopback", "--write-config", str(cfg),
+         "--seconds", "30"],
+        stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 20
+        while not cfg.is_file() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert cfg.is_file(), "the loopback module wrote no config"  # written atomically
+        code = main(["hw", "check", "--config", str(cfg), "--json", "--only", "gripper,base"])
+        report = json.loads(capsys.readouterr().out)
+        assert code == 0 and [d["status"] for d in report["devices"]] == ["up", "up"]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from lightgrasp.hardware.mir import auth_header
+from lightgrasp.io import atomic_write_text
 
 # ----------------------------------------------------------------------------- Robotiq
 
@@ -402,7 +403,7 @@ def main(argv: list[str] | None = None) -> int:
             for key in ("task_config", "world_config", "items_config"):
                 name = key.split("_")[0] + ".yaml"
                 cfg[key] = str(default_hardware_config_path().parent / name)
-            args.write_config.write_text(yaml.safe_dump(cfg, sort_keys=False), encoding="utf-8")
+            atomic_write_text(args.write_config, yaml.safe_dump(cfg, sort_keys=False))
             print(f"wrote {args.write_config}: lightgrasp hw check --config {args.write_config}")
         print("Ctrl-C to stop", flush=True)
         try:

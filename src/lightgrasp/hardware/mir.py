@@ -105,7 +105,12 @@ class MiRClient:
     """Thin typed wrapper of the REST calls (one ``httpx.Client``, keep-alive)."""
 
     def __init__(self, cfg: MiRConfig, *, transport: Any = None) -> None:
-        import httpx
+        try:
+            import httpx
+        except ImportError as exc:
+            raise HardwareError(
+                f"mir: httpx is not installed ({exc}); install the 'robot' extra"
+            ) from None
 
         password = cfg.resolve_password()
         if password is None:
