@@ -52,11 +52,10 @@ def trial_seed(seed: int, level: int, trial: int) -> int:
 def _perceiver(name: str, task_cfg: TaskConfig) -> Any:
     if name == "oracle":
         return OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels)
-    if name == "model":
-        raise InputError(
-            "--perception model: no perception model is installed yet "
-            "(the detector and segmenter arrive with the models issue); use --perception oracle"
-        )
+    if name == "model":  # missing model files: ModelNotInstalledError naming the path
+        from lightgrasp.task.model_perceiver import ModelPerceiver
+
+        return ModelPerceiver.from_task_config(task_cfg)
     raise InputError(f"unknown perception {name!r}: expected oracle or model")
 
 

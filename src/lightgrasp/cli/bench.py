@@ -103,10 +103,17 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--items needs exactly one --level")
     if args.faults is not None:
         return _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue)
-    if args.perception == "model":
-        raise InputError(
-            "--perception model: no perception model is installed yet; use --perception oracle"
-        )
+    if args.perception == "model":  # check the model files before building anything
+        from lightgrasp.errors import ModelNotInstalledError
+        from lightgrasp.perception.models.files import DEFAULT_PIPELINE, require_models
+
+        try:
+            require_models(DEFAULT_PIPELINE)
+        except ModelNotInstalledError as exc:
+            raise ModelNotInstalledError(
+                f"--perception model: no perception model is installed: {exc}; "
+                "or use --perception oracle"
+            ) from None
     from lightgrasp.bench.runner import BenchOptions, run_benchmark
 
     opts = BenchOptions(

@@ -21,6 +21,8 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("bench", "lightgrasp.cli.bench"),
     ("sim", "lightgrasp.cli.sim"),
     ("pose", "lightgrasp.cli.pose"),
+    ("detect", "lightgrasp.cli.detect"),
+    ("perf", "lightgrasp.cli.perf"),
     ("fk", "lightgrasp.cli.kin"),
     ("ik", "lightgrasp.cli.kin"),
     ("hw", "lightgrasp.cli.hw"),

@@ -1,0 +1,42 @@
+"""ONNX model adapters (onnxruntime, imported lazily when a model is opened).
+
+    from lightgrasp.perception.models import YoloDetector, YoloSegmenter
+    dets = YoloDetector("models/yolo11n_grocery_det.onnx")(rgb)
+
+Modules: ``letterbox`` (input mapping), ``session`` (onnxruntime session, metadata,
+class names), ``decode`` (raw YOLO outputs -> boxes, NMS, masks), ``yolo`` (the
+adapters), ``prompt`` (FastSAM's box prompt and the mask check).
+"""
+
+from lightgrasp.perception.models.decode import decode_masks, decode_predictions, nms
+from lightgrasp.perception.models.letterbox import Letterbox, letterbox, letterbox_params
+from lightgrasp.perception.models.prompt import (
+    MaskCheck,
+    MaskLimits,
+    MaskRejectedError,
+    choose_prompted,
+    crop_region,
+    validate_mask,
+)
+from lightgrasp.perception.models.session import ModelFormatError, ModelInfo, open_session
+from lightgrasp.perception.models.yolo import YoloDetector, YoloSegmenter
+
+__all__ = [
+    "Letterbox",
+    "MaskCheck",
+    "MaskLimits",
+    "MaskRejectedError",
+    "ModelFormatError",
+    "ModelInfo",
+    "YoloDetector",
+    "YoloSegmenter",
+    "choose_prompted",
+    "crop_region",
+    "decode_masks",
+    "decode_predictions",
+    "letterbox",
+    "letterbox_params",
+    "nms",
+    "open_session",
+    "validate_mask",
+]

@@ -1,0 +1,132 @@
+"""Box prompts for a class-agnostic segmenter, as FastSAM does, and the check of the mask.
+
+FastSAM (Ultralytics 8.4 ``fastsam/predict.py``) segments everything, then keeps the
+one mask maximising ``|mask & box| / (|box| + |mask| - |mask & box|)``: it returns some
+mask whenever any exists, however poor. :func:`validate_mask` therefore checks the
+chosen mask against the box and raises :class:`MaskRejectedError` with a reason.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lightgrasp.errors import InputError, PerceptionError
+from lightgrasp.perception.detections import (
+    Detections,
+    box_area,
+    box_iou,
+    box_pixels,
+    box_prompt_scores,
+    mask_to_box,
+)
+
+
+class MaskRejectedError(PerceptionError):
+    """The segmenter gave no acceptable mask for the prompt box; ``reason`` says why."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class MaskLimits:
+    """Acceptance limits of a prompted mask against its prompt box."""
+
+    min_box_iou: float = 0.5  # IoU of the mask's tight box with the prompt box
+    min_fill: float = 0.15  # |mask & box| / |box|
+    max_area_ratio: float = 1.5  # |mask| / |box|
+    min_pixels: int = 20
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.min_box_iou <= 1.0 and 0.0 <= self.min_fill <= 1.0):
+            raise InputError("min_box_iou and min_fill must be in [0, 1]")
+        if not self.max_area_ratio > 0 or self.min_pixels < 0:
+            raise InputError("max_area_ratio must be > 0 and min_pixels >= 0")
+
+
+@dataclass(frozen=True)
+class MaskCheck:
+    """How a mask compares with its prompt box."""
+
+    box_iou: float
+    fill: float  # |mask & box| / |box|
+    area_ratio: float  # |mask| / |box|
+    area_px: int
+    score: float  # FastSAM's prompt score
+
+
+def mask_check(mask: np.ndarray, box: Sequence[float]) -> MaskCheck:
+    m = np.asarray(mask, dtype=bool)
+    if m.ndim != 2:
+        raise InputError(f"mask must be (H, W), got shape {m.shape}")
+    x1, y1, x2, y2 = box_pixels(box, m.shape)
+    n_box = max((x2 - x1) * (y2 - y1), 1)
+    inside = int(np.count_nonzero(m[y1:y2, x1:x2]))
+    area = int(np.count_nonzero(m))
+    union = n_box + area - inside
+    iou = float(box_iou(mask_to_box(m), np.asarray(box, float))[0, 0]) if area else 0.0
+    return MaskCheck(
+        box_iou=iou,
+        fill=inside / n_box,
+        area_ratio=area / n_box,
+        area_px=area,
+        score=inside / union if union else 0.0,
+    )
+
+
+def validate_mask(
+    mask: np.ndarray, box: Sequence[float], limits: MaskLimits | None = None
+) -> MaskCheck:
+    """The mask's :class:`MaskCheck`, or :class:`MaskRejectedError` when it fails a limit."""
+    lim = limits or MaskLimits()
+    c = mask_check(mask, box)
+    if c.area_px < lim.min_pixels:
+        raise MaskRejectedError(f"mask has {c.area_px} pixels (< {lim.min_pixels})")
+    if c.box_iou < lim.min_box_iou:
+        raise MaskRejectedError(
+            f"mask does not match the box: box IoU {c.box_iou:.2f} < {lim.min_box_iou}"
+        )
+    if c.fill < lim.min_fill:
+        raise MaskRejectedError(f"mask fills {c.fill:.0%} of the box (< {lim.min_fill:.0%})")
+    if c.area_ratio > lim.max_area_ratio:
+        raise MaskRejectedError(
+            f"mask is {c.area_ratio:.2f} x the box area (> {lim.max_area_ratio})"
+        )
+    return c
+
+
+def choose_prompted(segments: Detections, box: Sequence[float]) -> int:
+    """Index of FastSAM's choice among ``segments.masks`` for the prompt ``box``."""
+    if segments.masks is None:
+        raise InputError("choose_prompted needs Detections with masks")
+    if len(segments) == 0:
+        raise MaskRejectedError("the segmenter found no object above its confidence threshold")
+    scores = box_prompt_scores(segments.masks, box)
+    k = int(np.argmax(scores))
+    if scores[k] <= 0.0:
+        raise MaskRejectedError("no segment overlaps the prompt box")
+    return k
+
+
+def crop_region(
+    box: Sequence[float],
+    image_shape: tuple[int, int],
+    *,
+    margin: float = 0.25,
+    min_margin_px: int = 24,
+) -> tuple[int, int, int, int]:
+    """Integer crop ``(x1, y1, x2, y2)`` around a box: ``margin`` x its size on each side
+    (at least ``min_margin_px``), clipped to the image."""
+    if not margin >= 0 or min_margin_px < 0:
+        raise InputError(f"margin must be >= 0, got {margin}, {min_margin_px}")
+    b = np.asarray(box, dtype=float).reshape(4)
+    if float(box_area(b)[0]) <= 0:
+        raise InputError(f"prompt box {tuple(b)} is empty")
+    w, h = b[2] - b[0], b[3] - b[1]
+    mx, my = max(margin * w, min_margin_px), max(margin * h, min_margin_px)
+    grown = (b[0] - mx, b[1] - my, b[2] + mx, b[3] + my)
+    return box_pixels(grown, image_shape)

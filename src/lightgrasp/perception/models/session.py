@@ -1,0 +1,188 @@
+"""Open an ONNX model with onnxruntime (imported here, lazily) and read what it says about
+itself: the input size, the output shapes and the class names.
+
+Class names come from, in this order: the ``class_names`` argument, the ``names`` entry
+Ultralytics writes into the ONNX metadata (``"{0: 'can', 1: 'box'}"``), a sidecar file
+next to the model (``MODEL.names``: one name a line; or ``MODEL.json`` with a ``names``
+or ``classes`` list or ``{index: name}`` mapping, e.g. the model card ``lightgrasp train``
+writes). Without any, classes are named by their index.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from lightgrasp.errors import InputError, ModelNotInstalledError
+
+#: Where the shipped models live and how to get them (for error messages).
+HOW_TO_GET = (
+    "train and export them with `lightgrasp train` (see models/README.md), or point "
+    "--models (or $LIGHTGRASP_MODELS) at a directory of YOLO11 / YOLOv8 ONNX exports"
+)
+
+
+class ModelFormatError(InputError):
+    """An ONNX file does not have the layout its adapter expects; the message says what
+    was expected and what the file has."""
+
+
+@dataclass(frozen=True)
+class ModelInfo:
+    """What an ONNX model declares. Shapes hold None for dynamic dimensions."""
+
+    path: Path
+    input_name: str
+    input_shape: tuple[int | None, ...]
+    input_size: tuple[int, int]  # (H, W) the adapter feeds
+    output_names: tuple[str, ...]
+    output_shapes: tuple[tuple[int | None, ...], ...]
+    class_names: tuple[str, ...]
+    task: str | None
+    metadata: dict[str, str] = field(default_factory=dict, compare=False)
+
+
+def require_file(path: str | Path, role: str) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        raise ModelNotInstalledError(f"{role} model not found: {p}; {HOW_TO_GET}")
+    return p
+
+
+def _shape(dims: Sequence[Any]) -> tuple[int | None, ...]:
+    return tuple(int(d) if isinstance(d, int) and d > 0 else None for d in dims)
+
+
+def _names_from_metadata(text: str) -> tuple[str, ...] | None:
+    try:
+        value = ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return None
+    return _names_from_value(value)
+
+
+def _names_from_value(value: Any) -> tuple[str, ...] | None:
+    if isinstance(value, dict):
+        try:
+            items = sorted((int(k), str(v)) for k, v in value.items())
+        except (TypeError, ValueError):
+            return None
+        if [k for k, _ in items] != list(range(len(items))):
+            return None
+        return tuple(v for _, v in items)
+    if isinstance(value, (list, tuple)):
+        return tuple(str(v) for v in value)
+    return None
+
+
+def sidecar_names(path: Path) -> tuple[str, ...] | None:
+    txt = path.with_suffix(".names")
+    if txt.is_file():
+        names = [ln.strip() for ln in txt.read_text().splitlines() if ln.strip()]
+        return tuple(names) or None
+    js = path.with_suffix(".json")
+    if js.is_file():
+        try:
+            data = json.loads(js.read_text())
+        except json.JSONDecodeError as exc:
+            raise ModelFormatError(f"class-name sidecar {js} is not valid JSON: {exc}") from exc
+        if isinstance(data, dict):
+            for key in ("names", "classes"):
+                if key in data:
+                    names = _names_from_value(data[key])
+                    if names is None:
+                        raise ModelFormatError(f"{js}: {key!r} must be a list or {{i: name}}")
+                    return names
+    return None
+
+
+def _input_size(shape: tuple[int | None, ...], meta: dict[str, str], path: Path) -> tuple[int, int]:
+    if shape[2] is not None and shape[3] is not None:
+        return int(shape[2]), int(shape[3])
+    try:
+        imgsz = ast.literal_eval(meta.get("imgsz", ""))
+    except (ValueError, SyntaxError):
+        imgsz = None
+    if isinstance(imgsz, int):
+        return imgsz, imgsz
+    if isinstance(imgsz, (list, tuple)) and len(imgsz) == 2:
+        return int(imgsz[0]), int(imgsz[1])
+    raise ModelFormatError(
+        f"{path}: the input size is dynamic {shape} and the metadata has no imgsz; "
+        "pass input_size=(H, W)"
+    )
+
+
+def open_session(
+    path: str | Path,
+    *,
+    role: str,
+    threads: int = 2,
+    class_names: Sequence[str] | None = None,
+    input_size: tuple[int, int] | None = None,
+    providers: Sequence[str] | None = None,
+) -> tuple[Any, ModelInfo]:
+    """(onnxruntime.InferenceSession, ModelInfo) for the model at ``path``.
+
+    ``threads``: intra-op threads (inter-op 1, sequential execution). Raises
+    :class:`ModelNotInstalledError` for a missing file or onnxruntime, and
+    :class:`ModelFormatError` for a file onnxruntime cannot load or whose input is not
+    one (1, 3, H, W) float image.
+    """
+    p = require_file(path, role)
+    try:
+        import onnxruntime as ort
+    except ImportError as exc:
+        raise ModelNotInstalledError(
+            "onnxruntime is not installed: pip install onnxruntime"
+        ) from exc
+    if int(threads) < 1:
+        raise InputError(f"threads must be >= 1, got {threads}")
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = int(threads)
+    opts.inter_op_num_threads = 1
+    opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    opts.log_severity_level = 3
+    try:
+        sess = ort.InferenceSession(
+            str(p), sess_options=opts, providers=list(providers or ["CPUExecutionProvider"])
+        )
+    except Exception as exc:  # onnxruntime raises its own Fail / InvalidGraph types
+        raise ModelFormatError(f"{role} model {p} cannot be loaded by onnxruntime: {exc}") from exc
+    inputs = sess.get_inputs()
+    if len(inputs) != 1:
+        raise ModelFormatError(
+            f"{role} model {p}: expected one image input, got {[i.name for i in inputs]}"
+        )
+    ishape = _shape(inputs[0].shape)
+    if len(ishape) != 4 or ishape[1] not in (3, None) or inputs[0].type != "tensor(float)":
+        raise ModelFormatError(
+            f"{role} model {p}: expected a (1, 3, H, W) float input, got {inputs[0].shape} "
+            f"{inputs[0].type}"
+        )
+    meta = dict(sess.get_modelmeta().custom_metadata_map)
+    names: tuple[str, ...] | None = tuple(class_names) if class_names is not None else None
+    if names is None and "names" in meta:
+        names = _names_from_metadata(meta["names"])
+    if names is None:
+        names = sidecar_names(p)
+    size = tuple(int(v) for v in input_size) if input_size else _input_size(ishape, meta, p)
+    if ishape[2] is not None and (size[0], size[1]) != (ishape[2], ishape[3]):
+        raise ModelFormatError(f"{role} model {p} has a fixed input {ishape}, not {size}")
+    outputs = sess.get_outputs()
+    info = ModelInfo(
+        path=p,
+        input_name=inputs[0].name,
+        input_shape=ishape,
+        input_size=(int(size[0]), int(size[1])),
+        output_names=tuple(o.name for o in outputs),
+        output_shapes=tuple(_shape(o.shape) for o in outputs),
+        class_names=names or (),
+        task=meta.get("task"),
+        metadata=meta,
+    )
+    return sess, info

@@ -1,0 +1,293 @@
+"""The perception pipeline: RGB (+ depth) and an item name -> the item's mask, timed.
+
+Pipelines (``PipelineConfig.pipeline``):
+
+- ``two-stage-crop`` (default, ours): detector -> the item's best box -> class-agnostic
+  segmenter on a crop around the box (margin ``crop_margin``), letterboxed to the
+  segmenter's input -> FastSAM's box-prompt choice among the crop's masks;
+- ``two-stage-full`` (the paper's): detector -> segmenter on the whole frame (segment
+  everything) -> FastSAM's box-prompt choice;
+- ``one-stage``: one YOLO11-seg over the item classes: detection and mask in one pass;
+- ``detector+fallback``: detector -> weight-free segmentation inside the box (depth
+  discontinuity, else GrabCut; :mod:`lightgrasp.perception.segment_fallback`).
+
+Every chosen mask is checked against its box (:func:`validate_mask`). Model files, by
+role, in ``models_dir`` (default ``$LIGHTGRASP_MODELS`` or the repository's ``models/``):
+see :mod:`lightgrasp.perception.models.files` (``yolo11n_grocery_{det,seg,seg_items}.onnx``).
+
+    pipe = PerceptionPipeline.from_config(PipelineConfig())
+    res = pipe.run(rgb, "tomato_soup_can", depth=depth)
+    res.mask, res.obstacles, res.timings_s  # {"preprocess": ..., "detector": ..., ...}
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lightgrasp.errors import InputError
+from lightgrasp.perception.detections import Detections, box_mask
+from lightgrasp.perception.models.files import (
+    DEFAULT_PIPELINE,
+    PIPELINES,
+    ROLES,
+    check_pipeline,
+    require_models,
+)
+from lightgrasp.perception.models.letterbox import check_image
+from lightgrasp.perception.models.prompt import (
+    MaskCheck,
+    MaskLimits,
+    MaskRejectedError,
+    choose_prompted,
+    crop_region,
+    validate_mask,
+)
+from lightgrasp.perception.segment_fallback import FALLBACKS, fallback_segment
+
+__all__ = [
+    "DEFAULT_PIPELINE",
+    "PIPELINES",
+    "PerceptionPipeline",
+    "PerceptionResult",
+    "PipelineConfig",
+]
+STAGES = ("preprocess", "detector", "postprocess", "segmenter", "prompt", "fallback")
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    pipeline: str = DEFAULT_PIPELINE
+    models_dir: Path | None = None
+    detector_confidence: float = 0.7
+    segmenter_confidence: float = 0.6
+    iou: float = 0.7
+    crop_margin: float = 0.25
+    fallback: str = "auto"
+    threads: int = 2
+    limits: MaskLimits = field(default_factory=MaskLimits)
+    min_depth: float = 0.1
+    max_depth: float = 20.0
+
+    def __post_init__(self) -> None:
+        check_pipeline(self.pipeline)
+        if self.fallback not in FALLBACKS:
+            raise InputError(f"fallback must be one of {FALLBACKS}, got {self.fallback!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class PerceptionResult:
+    """What one pipeline run saw. ``target`` indexes ``detections``; ``mask`` is None when
+    the item was not detected or its mask was rejected (``rejected`` says why)."""
+
+    item: str | None
+    detections: Detections
+    target: int | None
+    mask: np.ndarray | None
+    obstacles: np.ndarray
+    method: str
+    timings_s: dict[str, float]
+    segments: Detections | None = None
+    segment_index: int | None = None
+    region: tuple[int, int, int, int] | None = None
+    check: MaskCheck | None = None
+    rejected: str | None = None
+
+    @property
+    def box(self) -> tuple[float, float, float, float] | None:
+        if self.target is None:
+            return None
+        x1, y1, x2, y2 = (float(v) for v in self.detections.xyxy[self.target])
+        return x1, y1, x2, y2
+
+    @property
+    def confidence(self) -> float:
+        return 0.0 if self.target is None else float(self.detections.confidence[self.target])
+
+
+class _Clock:
+    def __init__(self) -> None:
+        self.t: dict[str, float] = {}
+        self._t0 = time.perf_counter()
+        self._last = self._t0
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.t[stage] = self.t.get(stage, 0.0) + now - self._last
+        self._last = now
+
+    def done(self) -> dict[str, float]:
+        out = {k: self.t[k] for k in STAGES if k in self.t}
+        out["total"] = time.perf_counter() - self._t0
+        return out
+
+
+def _union(masks: np.ndarray | None, skip: int | None, shape: tuple[int, int]) -> np.ndarray:
+    if masks is None or len(masks) == 0:
+        return np.zeros(shape, bool)
+    keep = np.ones(len(masks), bool)
+    if skip is not None:
+        keep[skip] = False
+    return masks[keep].any(axis=0) if keep.any() else np.zeros(shape, bool)
+
+
+class PerceptionPipeline:
+    """Runs one of :data:`PIPELINES` on a frame; build with :meth:`from_config`."""
+
+    def __init__(
+        self,
+        pipeline: str,
+        *,
+        detector: Any = None,
+        segmenter: Any = None,
+        one_stage: Any = None,
+        crop_margin: float = 0.25,
+        fallback: str = "auto",
+        limits: MaskLimits | None = None,
+        min_depth: float = 0.1,
+        max_depth: float = 20.0,
+    ) -> None:
+        self.pipeline = check_pipeline(pipeline)
+        need = {"detector": detector, "segmenter": segmenter, "one-stage": one_stage}
+        for role in ROLES[pipeline]:
+            if need[role] is None:
+                raise InputError(f"the {pipeline} pipeline needs a {role} model")
+        self.detector, self.segmenter, self.one_stage = detector, segmenter, one_stage
+        self.crop_margin = float(crop_margin)
+        self.fallback = fallback
+        self.limits = limits or MaskLimits()
+        self.min_depth, self.max_depth = float(min_depth), float(max_depth)
+
+    @classmethod
+    def from_config(cls, cfg: PipelineConfig | None = None) -> PerceptionPipeline:
+        """Open the models of ``cfg.pipeline`` (onnxruntime, ``cfg.threads`` threads)."""
+        from lightgrasp.perception.models.yolo import YoloDetector, YoloSegmenter
+
+        c = cfg or PipelineConfig()
+        paths = require_models(c.pipeline, c.models_dir)
+        kw: dict[str, Any] = {"iou": c.iou, "threads": c.threads}
+        models: dict[str, Any] = {}
+        if "detector" in paths:
+            models["detector"] = YoloDetector(
+                paths["detector"], confidence=c.detector_confidence, **kw
+            )
+        if "segmenter" in paths:
+            models["segmenter"] = YoloSegmenter(
+                paths["segmenter"], confidence=c.segmenter_confidence, agnostic=True, **kw
+            )
+        if "one-stage" in paths:
+            models["one_stage"] = YoloSegmenter(
+                paths["one-stage"], confidence=c.detector_confidence, **kw
+            )
+        return cls(
+            c.pipeline,
+            crop_margin=c.crop_margin,
+            fallback=c.fallback,
+            limits=c.limits,
+            min_depth=c.min_depth,
+            max_depth=c.max_depth,
+            **models,
+        )
+
+    @property
+    def class_names(self) -> tuple[str, ...]:
+        model = self.one_stage if self.pipeline == "one-stage" else self.detector
+        return tuple(model.class_names)
+
+    def _forward(self, model: Any, rgb: np.ndarray, clk: _Clock, stage: str, region: Any = None):
+        blob, lb = model.preprocess(rgb, region)
+        clk.lap("preprocess")
+        out = model.infer(blob)
+        clk.lap(stage)
+        dets = model.postprocess(out, lb, rgb.shape[:2])
+        clk.lap("postprocess")
+        return dets
+
+    def _check_inputs(self, rgb: np.ndarray, depth: np.ndarray | None) -> np.ndarray:
+        img = check_image(rgb)
+        if depth is not None and np.shape(depth) != img.shape[:2]:
+            raise InputError(
+                f"depth shape {np.shape(depth)} does not match the image {img.shape[:2]}"
+            )
+        return img
+
+    def run(
+        self, rgb: np.ndarray, item: str | None = None, *, depth: np.ndarray | None = None
+    ) -> PerceptionResult:
+        """Detect (and, for ``item``, segment) in an RGB uint8 frame."""
+        clk = _Clock()
+        img = self._check_inputs(rgb, depth)
+        if item is not None and item not in self.class_names:
+            raise InputError(
+                f"item {item!r} is not one of the model's classes: {', '.join(self.class_names)}"
+            )
+        one = self.pipeline == "one-stage"
+        dets = self._forward(self.one_stage if one else self.detector, img, clk, "detector")
+        target = None if item is None else dets.best(item)
+        if target is None:
+            return PerceptionResult(
+                item, dets, None, None, np.zeros(img.shape[:2], bool), "none", clk.done()
+            )
+        return self._segment(img, item, dets, target, depth, clk)
+
+    def segment(
+        self, rgb: np.ndarray, box: Any, *, depth: np.ndarray | None = None
+    ) -> PerceptionResult:
+        """Segment the object in a given xyxy ``box`` (no detector pass), e.g. a user's box.
+        Not for the one-stage pipeline, whose masks come with its detections."""
+        if self.pipeline == "one-stage":
+            raise InputError("the one-stage pipeline has no separate segmenter to prompt")
+        clk = _Clock()
+        img = self._check_inputs(rgb, depth)
+        dets = Detections(np.asarray(box, np.float32).reshape(1, 4), [1.0], [0], None, ("box",))
+        return self._segment(img, None, dets, 0, depth, clk)
+
+    def _segment(
+        self,
+        img: np.ndarray,
+        item: str | None,
+        dets: Detections,
+        target: int,
+        depth: np.ndarray | None,
+        clk: _Clock,
+    ) -> PerceptionResult:
+        shape = img.shape[:2]
+        box = dets.xyxy[target]
+        segs, k, region, method = None, None, None, ""
+        try:
+            if self.pipeline == "one-stage":
+                method, mask = "one-stage", dets.masks[target]  # type: ignore[index]
+                obstacles = _union(dets.masks, target, shape)
+            elif self.pipeline == "detector+fallback":
+                mask, method = fallback_segment(
+                    img, box, depth=depth, method=self.fallback,
+                    min_depth=self.min_depth, max_depth=self.max_depth,
+                )  # fmt: skip
+                clk.lap("fallback")
+                others = [box_mask(b, shape) for i, b in enumerate(dets.xyxy) if i != target]
+                obstacles = np.any(others, axis=0) if others else np.zeros(shape, bool)
+            else:
+                crop = self.pipeline == "two-stage-crop"
+                if crop:
+                    region = crop_region(box, shape, margin=self.crop_margin)
+                method = "crop" if crop else "full"
+                segs = self._forward(self.segmenter, img, clk, "segmenter", region)
+                k = choose_prompted(segs, box)
+                mask = segs.masks[k]  # type: ignore[index]
+                obstacles = _union(segs.masks, k, shape)
+            check = validate_mask(mask, box, self.limits)
+            clk.lap("prompt")
+        except MaskRejectedError as exc:
+            clk.lap("prompt")
+            return PerceptionResult(
+                item, dets, target, None, np.zeros(shape, bool), method, clk.done(),
+                segments=segs, segment_index=k, region=region, rejected=exc.reason,
+            )  # fmt: skip
+        return PerceptionResult(
+            item, dets, target, mask, obstacles & ~mask, method, clk.done(),
+            segments=segs, segment_index=k, region=region, check=check,
+        )  # fmt: skip
