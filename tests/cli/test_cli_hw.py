@@ -94,14 +94,14 @@ def test_dry_run_pick_prints_the_command_sequence(capsys) -> None:
 
 def test_dry_run_pack_json(tmp_path: Path, capsys) -> None:
     order = tmp_path / "order.txt"
-    order.write_text("# today's order\nsoup_can\n", encoding="utf-8")
+    order.write_text("# today's order\nsoup_can\nwater_bottle  # then this\n", encoding="utf-8")
     log = tmp_path / "events.jsonl"
     code = main(["pack", "--order", str(order), "--dry-run", "--perception", "mask_files",
                  "--json", "--log", str(log)])  # fmt: skip
     captured = capsys.readouterr()
     data = json.loads(captured.out)
     assert code == 0 and data["dry_run"] is True
-    assert [r["outcome"] for r in data["results"]] == ["delivered"]
+    assert [r["outcome"] for r in data["results"]] == ["delivered", "delivered"]
     assert len(data["results"][0]["grasp"]["tcp_pose"]) == 6
     assert "rtde_c.moveL" in captured.err  # commands go to stderr with --json
     kinds = {json.loads(ln)["kind"] for ln in log.read_text().splitlines()}
@@ -153,3 +153,10 @@ def test_loopback_module_serves_a_hw_check(tmp_path: Path, capsys) -> None:
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def test_replay_camera_is_refused_with_the_real_devices(capsys) -> None:
+    """Without --dry-run a replay would steer the real robot by recorded images."""
+    assert main(["pick", "--item", "soup_can", "--replay", str(REPLAY)]) == 2
+    err = capsys.readouterr().err
+    assert "would move the robot on recorded images" in err

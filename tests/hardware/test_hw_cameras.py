@@ -34,6 +34,8 @@ def test_replay_fixture_frames() -> None:
     cam = ReplayCamera(REPLAY)
     assert isinstance(cam, Camera)
     assert cam.available("left") and not cam.available("right")
+    assert [r.item for r in cam.records] == ["soup_can"] * 2 + ["water_bottle"] * 2
+    cam.select_item("soup_can")
     far, near = cam.capture("left"), cam.capture("left")
     for f in (far, near):
         assert f.rgb.shape == (376, 672, 3) and f.rgb.dtype == np.uint8
@@ -47,15 +49,26 @@ def test_replay_fixture_frames() -> None:
     rec = cam.record_for(near)
     labels = read_labels(rec)
     assert labels is not None and labels.shape == (376, 672)
-    assert "soup_can" in rec.names.values()
+    assert rec.item == "soup_can" and "soup_can" in rec.names.values()
     q, base = cam.initial_state()
     assert q is not None and q.shape == (6,) and base is not None
     with pytest.raises(CameraUnavailableError, match="no right frames"):
         cam.capture("right")
 
 
+def test_replay_plays_the_frames_of_the_selected_item() -> None:
+    cam = ReplayCamera(REPLAY)
+    all_ts = [cam.capture("left").timestamp_s for _ in range(5)]
+    assert all_ts[:4] == sorted(all_ts[:4]) and all_ts[4] == all_ts[3]
+    cam.select_item("water_bottle")
+    assert cam.record_for(cam.capture("left")).stem == "002_water_bottle_far_left"
+    cam.select_item("honey")  # nothing tagged with it: every frame
+    assert cam.capture("left").timestamp_s == all_ts[0]
+
+
 def test_replay_loops_when_asked() -> None:
     cam = ReplayCamera(REPLAY, loop=True)
+    cam.select_item("soup_can")
     ts = [cam.capture("left").timestamp_s for _ in range(3)]
     assert ts[0] == ts[2] != ts[1]
 
@@ -103,7 +116,7 @@ def test_empty_or_missing_replay_folder(tmp_path: Path) -> None:
 
 
 def test_replay_missing_image_is_camera_unavailable(tmp_path: Path) -> None:
-    meta = json.loads((REPLAY / "000_far_left.json").read_text())
+    meta = json.loads((REPLAY / "000_soup_can_far_left.json").read_text())
     (tmp_path / "000.json").write_text(json.dumps(meta))
     with pytest.raises(CameraUnavailableError, match="image unreadable"):
         ReplayCamera(tmp_path).capture("left")

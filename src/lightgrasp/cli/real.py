@@ -186,11 +186,12 @@ def build_run(
             replay_folder=folder,
         )
     else:
+        if replay is not None or hw.camera.type == "replay":
+            raise InputError(
+                "a replay camera with the real devices would move the robot on recorded "
+                "images: use --dry-run (or a live camera)"
+            )
         devices = build_devices(hw, robot_cfg, model, start=site.start, printer=printer)
-        if replay is not None:
-            from lightgrasp.hardware.cameras import ReplayCamera
-
-            devices.camera = ReplayCamera(replay)
     log = EchoLog(printer)
     gated = GatedArm(devices.arm, robot_cfg, model, log)
     task = PickAndPlace(
@@ -228,6 +229,9 @@ def prepare(run: RealRun) -> None:
 
 def run_item(run: RealRun, item: str) -> AttemptResult:
     """One attempt; a device error mid-task halts the robot and is a critical error."""
+    select = getattr(run.devices.camera, "select_item", None)
+    if select is not None:
+        select(item)  # a replay plays the frames recorded for this item
     try:
         return run.task.run_item(item)
     except HardwareError as exc:

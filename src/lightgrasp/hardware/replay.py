@@ -10,12 +10,15 @@ stems) with these files:
   instance map: pixel value k is the item ``names[k]``, 0 background; read by
   :class:`~lightgrasp.hardware.perceivers.MaskFilePerceiver`), ``"q"`` (the arm joints at
   capture, rad) and ``"base_pose"`` (``{x, y, yaw}`` in the world) so that a dry run
-  can start where the recording started;
+  can start where the recording started, and ``"item"`` (the item the task was picking
+  when the frame was captured);
 - ``S_rgb.png`` (8-bit colour), ``S_depth.npy`` (float32 (H, W) planar depth in
   metres, NaN invalid).
 
 ``capture(side)`` returns the next frame of that side; after the last one it repeats
-the last (``loop=False``) or starts again (``loop=True``).
+the last (``loop=False``) or starts again (``loop=True``). ``select_item(name)`` (called
+by ``pick`` / ``pack`` before each item) restarts the sequence with the frames recorded
+for that item (or, when none are tagged with it, the untagged ones, else all).
 """
 
 from __future__ import annotations
@@ -51,6 +54,7 @@ class ReplayRecord:
     names: dict[int, str] = field(default_factory=dict)
     q: tuple[float, ...] | None = None
     base_pose: BasePose | None = None
+    item: str | None = None
 
 
 def _record(path: Path) -> ReplayRecord:
@@ -78,6 +82,10 @@ def _record(path: Path) -> ReplayRecord:
         names = {int(a): str(b) for a, b in (meta.get("names") or {}).items()}
         q = meta.get("q")
         bp = meta.get("base_pose")
+        base_pose = (
+            None if bp is None else BasePose(float(bp["x"]), float(bp["y"]), float(bp["yaw"]))
+        )
+        item = meta.get("item")
         return ReplayRecord(
             stem=path.stem,
             folder=path.parent,
@@ -90,9 +98,8 @@ def _record(path: Path) -> ReplayRecord:
             labels_file=meta.get("labels"),
             names=names,
             q=None if q is None else tuple(float(v) for v in q),
-            base_pose=None
-            if bp is None
-            else BasePose(float(bp["x"]), float(bp["y"]), float(bp["yaw"])),
+            base_pose=base_pose,
+            item=None if item is None else str(item),
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise bad(f"missing or bad field: {exc!r}") from None
@@ -130,13 +137,21 @@ class ReplayCamera:
         self.records = load_replay_records(self.folder)
         self.loop = bool(loop)
         self._cursor = {"left": 0, "right": 0}
+        self._playing = self.records
         self.captured: list[ReplayRecord] = []
         self._by_key: dict[tuple[str, float], ReplayRecord] = {}
+
+    def select_item(self, item: str | None) -> None:
+        """Restart with the frames recorded for ``item`` (None: every frame)."""
+        tagged = [r for r in self.records if item is not None and r.item == item]
+        untagged = [r for r in self.records if r.item is None]
+        self._playing = tagged or untagged or self.records
+        self._cursor = {"left": 0, "right": 0}
 
     def _side_records(self, side: str) -> list[ReplayRecord]:
         if side not in ("left", "right"):
             raise CameraUnavailableError(f"camera side must be 'left' or 'right', got {side!r}")
-        return [r for r in self.records if r.side == side]
+        return [r for r in self._playing if r.side == side]
 
     def available(self, side: Side) -> bool:
         return bool(self._side_records(side))
@@ -201,6 +216,7 @@ def save_replay_frame(
     names: dict[int, str] | None = None,
     q: np.ndarray | None = None,
     base_pose: BasePose | None = None,
+    item: str | None = None,
     note: str = "",
 ) -> Path:
     """Write ``frame`` as replay files ``stem.json``, ``stem_rgb.png``, ``stem_depth.npy``
@@ -251,6 +267,8 @@ def save_replay_frame(
         meta["q"] = [round(float(v), 9) for v in np.asarray(q, float)]
     if base_pose is not None:
         meta["base_pose"] = {"x": base_pose.x, "y": base_pose.y, "yaw": base_pose.yaw}
+    if item is not None:
+        meta["item"] = item
     if note:
         meta["note"] = note
     return atomic_write_text(out / f"{stem}.json", json.dumps(meta, indent=1) + "\n")
