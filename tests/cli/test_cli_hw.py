@@ -160,3 +160,21 @@ def test_replay_camera_is_refused_with_the_real_devices(capsys) -> None:
     assert main(["pick", "--item", "soup_can", "--replay", str(REPLAY)]) == 2
     err = capsys.readouterr().err
     assert "would move the robot on recorded images" in err
+
+
+def test_hw_check_deadline_bounds_a_silent_device(tmp_path: Path, capsys) -> None:
+    from lightgrasp.hardware.loopback import RobotiqEmulator
+
+    with start_robotiq(RobotiqEmulator(mode="silent")) as rq:
+        cfg = loopback_config(rq.port, 1, replay_folder=str(REPLAY))
+        cfg["gripper"]["timeout_s"] = 30.0  # longer than the check's deadline
+        for key, name in (("robot_config", "robot"), ("task_config", "task"),
+                          ("world_config", "world"), ("items_config", "items")):  # fmt: skip
+            cfg[key] = str(CONFIGS / f"{name}.yaml")
+        path = tmp_path / "silent.yaml"
+        path.write_text(yaml.safe_dump(cfg), encoding="utf-8")
+        code = main(["hw", "check", "--config", str(path), "--json", "--only", "gripper",
+                     "--timeout", "0.3"])  # fmt: skip
+    report = json.loads(capsys.readouterr().out)
+    assert code == 1
+    assert report["devices"][0]["error"] == "no answer within 0.3 s"

@@ -80,3 +80,15 @@ def test_mask_file_perceiver_reads_the_labels(dry) -> None:
     cam._by_key[(frame.side, frame.timestamp_s)] = bare
     with pytest.raises(PerceptionError, match="ships no labels"):
         p.observe(frame, "soup_can")
+
+
+def test_fixed_base_for_an_arm_without_a_mobile_base() -> None:
+    from lightgrasp.hardware.factory import FixedBase
+    from lightgrasp.hardware.protocols import BasePose, MobileBase
+
+    base = FixedBase(BasePose(0.5, 0.0, 0.0))
+    assert isinstance(base, MobileBase)
+    assert base.move_to(BasePose(0.5, 0.0, 0.0)).completed
+    res = base.move_to(BasePose(1.0, 0.0, 0.0))
+    assert (res.completed, res.reason) == (False, "no_mobile_base")
+    assert base.pose() == BasePose(0.5, 0.0, 0.0)

@@ -102,7 +102,7 @@ class RealRun:
 
     task: Any
     devices: Any
-    log: EventLog
+    log: EchoLog
     printer: Any
     site: Any
     robot_cfg: Any

@@ -328,7 +328,9 @@ class LoopbackServer:
     def __init__(self, server: socketserver.BaseServer, emulator: Any) -> None:
         self._server = server
         self.emulator = emulator
-        self.host, self.port = server.server_address[:2]  # type: ignore[misc]
+        addr: Any = server.server_address  # type: ignore[attr-defined]
+        self.host: str = str(addr[0])
+        self.port: int = int(addr[1])
         self._thread = threading.Thread(
             target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
         )
