@@ -25,7 +25,7 @@ def test_no_driver_is_imported_at_import_time() -> None:
     code = (
         "import importlib, sys\n"
         f"for m in {MODULES!r}: importlib.import_module(m)\n"
-        f"print(sorted(d for d in {DRIVERS!r} if d in sys.modules))\n"
+        f"print(sorted(d for d in {DRIVERS!r} if sys.modules.get(d) is not None))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
