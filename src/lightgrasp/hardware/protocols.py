@@ -95,9 +95,7 @@ class Arm(Protocol):
         """Joint-space move to q (rad/s, rad/s^2)."""
         ...
 
-    def move_l(
-        self, flange2base: np.ndarray, *, speed: float, acceleration: float
-    ) -> MotionResult:
+    def move_l(self, flange2base: np.ndarray, *, speed: float, acceleration: float) -> MotionResult:
         """Straight-line TCP move of the flange to ``flange2base`` (m/s, m/s^2)."""
         ...
 

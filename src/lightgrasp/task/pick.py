@@ -33,6 +33,7 @@ from lightgrasp.hardware.protocols import (
     Camera,
     CameraUnavailableError,
     Frame,
+    HardwareError,
     Gripper,
     MobileBase,
 )
@@ -235,7 +236,7 @@ class PickAndPlace:
     def _check_motion(self, res: Any) -> None:
         if res.completed:
             return
-        if res.reason in ("contact", "protective_stop"):
+        if res.reason in ("contact", "protective_stop", "emergency_stop"):
             raise TaskFault(Outcome.EMERGENCY_STOP, f"arm stopped: {res.reason}")
         if res.reason == "no_ik":
             raise TaskFault(Outcome.UNREACHABLE, "no possible solutions along the path")
@@ -307,6 +308,8 @@ class PickAndPlace:
             result.outcome, result.reason = Outcome.CRITICAL_ERROR, f"value out of range: {exc}"
         except UnsafeCommandError as exc:
             result.outcome, result.reason = Outcome.UNREACHABLE, f"no possible solutions: {exc}"
+        except HardwareError as exc:  # a device stopped answering or reported a fault
+            result.outcome, result.reason = Outcome.CRITICAL_ERROR, f"hardware fault: {exc}"
         self.log.add("outcome", item=item, outcome=result.outcome.value, reason=result.reason)
         if result.outcome.halts:
             self.halted = result.outcome
