@@ -80,6 +80,10 @@ def test_crop_region() -> None:
     assert crop_region((0, 0, 160, 120), SHAPE) == (0, 0, 160, 120)
     with pytest.raises(InputError, match="empty"):
         crop_region((5, 5, 5, 9), SHAPE)
+    # A small box grows to min_size about its centre, shifted inside at the borders.
+    assert crop_region((70, 50, 80, 60), SHAPE, min_size=(60, 100)) == (25, 25, 125, 85)
+    assert crop_region((2, 2, 12, 12), SHAPE, min_size=(60, 100)) == (0, 0, 100, 60)
+    assert crop_region((2, 2, 12, 12), SHAPE, min_size=(500, 500)) == (0, 0, 160, 120)
 
 
 def _scene() -> tuple[np.ndarray, np.ndarray, np.ndarray]:

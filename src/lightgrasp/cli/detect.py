@@ -221,7 +221,7 @@ def run(args: argparse.Namespace) -> int:
     if res.mask is not None:
         pose = estimate_pose(res.mask)
         result["pose"] = pose_dict(pose)
-        if depth is not None and intr is not None:
+        if depth is not None and intr is not None and cam2base is not None:
             try:
                 grasp = plan_grasp(
                     res.mask, depth, intr, cam2base, gripper=robot.gripper,

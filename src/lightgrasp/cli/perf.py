@@ -140,7 +140,7 @@ def render_frames(path: Path, seed: int) -> None:
                 out["gt_target"].append(ids[0] if ids else -1)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")
-    np.savez_compressed(tmp, **{k: np.asarray(v) for k, v in out.items()})
+    np.savez_compressed(tmp, **{k: np.asarray(v) for k, v in out.items()})  # type: ignore[arg-type]
     tmp.replace(path)
 
 

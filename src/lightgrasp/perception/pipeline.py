@@ -1,23 +1,17 @@
 """The perception pipeline: RGB (+ depth) and an item name -> the item's mask, timed.
 
-Pipelines (``PipelineConfig.pipeline``):
-
 - ``two-stage-crop`` (default, ours): detector -> the item's best box -> class-agnostic
-  segmenter on a crop around the box (margin ``crop_margin``), letterboxed to the
-  segmenter's input -> FastSAM's box-prompt choice among the crop's masks;
-- ``two-stage-full`` (the paper's): detector -> segmenter on the whole frame (segment
-  everything) -> FastSAM's box-prompt choice;
+  segmenter on a crop around it (``crop_margin``; at least the segmenter's input size /
+  ``crop_max_zoom`` image pixels) -> FastSAM's box-prompt choice among the crop's masks;
+- ``two-stage-full`` (the paper's): detector -> segment everything -> FastSAM's choice;
 - ``one-stage``: one YOLO11-seg over the item classes: detection and mask in one pass;
-- ``detector+fallback``: detector -> weight-free segmentation inside the box (depth
-  discontinuity, else GrabCut; :mod:`lightgrasp.perception.segment_fallback`).
+- ``detector+fallback``: detector -> depth discontinuity (else GrabCut) inside the box.
 
-Every chosen mask is checked against its box (:func:`validate_mask`). Model files, by
-role, in ``models_dir`` (default ``$LIGHTGRASP_MODELS`` or the repository's ``models/``):
-see :mod:`lightgrasp.perception.models.files` (``yolo11n_grocery_{det,seg,seg_items}.onnx``).
+Every chosen mask is checked against its box (:func:`validate_mask`). Model files: see
+:mod:`lightgrasp.perception.models.files`.
 
     pipe = PerceptionPipeline.from_config(PipelineConfig())
-    res = pipe.run(rgb, "tomato_soup_can", depth=depth)
-    res.mask, res.obstacles, res.timings_s  # {"preprocess": ..., "detector": ..., ...}
+    res = pipe.run(rgb, "soup_can", depth=depth)  # res.mask, res.obstacles, res.timings_s
 """
 
 from __future__ import annotations
@@ -67,6 +61,7 @@ class PipelineConfig:
     segmenter_confidence: float = 0.6
     iou: float = 0.7
     crop_margin: float = 0.25
+    crop_max_zoom: float = 1.0
     fallback: str = "auto"
     threads: int = 2
     limits: MaskLimits = field(default_factory=MaskLimits)
@@ -126,13 +121,11 @@ class _Clock:
         return out
 
 
-def _union(masks: np.ndarray | None, skip: int | None, shape: tuple[int, int]) -> np.ndarray:
+def _union(masks: np.ndarray | None, shape: tuple[int, int]) -> np.ndarray:
+    """All masks together (the caller removes the target's own pixels)."""
     if masks is None or len(masks) == 0:
         return np.zeros(shape, bool)
-    keep = np.ones(len(masks), bool)
-    if skip is not None:
-        keep[skip] = False
-    return masks[keep].any(axis=0) if keep.any() else np.zeros(shape, bool)
+    return np.asarray(masks.any(axis=0))
 
 
 class PerceptionPipeline:
@@ -146,6 +139,7 @@ class PerceptionPipeline:
         segmenter: Any = None,
         one_stage: Any = None,
         crop_margin: float = 0.25,
+        crop_max_zoom: float = 1.0,
         fallback: str = "auto",
         limits: MaskLimits | None = None,
         min_depth: float = 0.1,
@@ -158,6 +152,9 @@ class PerceptionPipeline:
                 raise InputError(f"the {pipeline} pipeline needs a {role} model")
         self.detector, self.segmenter, self.one_stage = detector, segmenter, one_stage
         self.crop_margin = float(crop_margin)
+        if not crop_max_zoom > 0:
+            raise InputError(f"crop_max_zoom must be > 0, got {crop_max_zoom}")
+        self.crop_max_zoom = float(crop_max_zoom)
         self.fallback = fallback
         self.limits = limits or MaskLimits()
         self.min_depth, self.max_depth = float(min_depth), float(max_depth)
@@ -186,6 +183,7 @@ class PerceptionPipeline:
         return cls(
             c.pipeline,
             crop_margin=c.crop_margin,
+            crop_max_zoom=c.crop_max_zoom,
             fallback=c.fallback,
             limits=c.limits,
             min_depth=c.min_depth,
@@ -243,7 +241,9 @@ class PerceptionPipeline:
             raise InputError("the one-stage pipeline has no separate segmenter to prompt")
         clk = _Clock()
         img = self._check_inputs(rgb, depth)
-        dets = Detections(np.asarray(box, np.float32).reshape(1, 4), [1.0], [0], None, ("box",))
+        dets = Detections(
+            np.asarray(box, np.float32).reshape(1, 4), np.ones(1), np.zeros(1, int), None, ("box",)
+        )
         return self._segment(img, None, dets, 0, depth, clk)
 
     def _segment(
@@ -261,7 +261,7 @@ class PerceptionPipeline:
         try:
             if self.pipeline == "one-stage":
                 method, mask = "one-stage", dets.masks[target]  # type: ignore[index]
-                obstacles = _union(dets.masks, target, shape)
+                obstacles = _union(dets.masks, shape)
             elif self.pipeline == "detector+fallback":
                 mask, method = fallback_segment(
                     img, box, depth=depth, method=self.fallback,
@@ -273,12 +273,16 @@ class PerceptionPipeline:
             else:
                 crop = self.pipeline == "two-stage-crop"
                 if crop:
-                    region = crop_region(box, shape, margin=self.crop_margin)
+                    h, w = self.segmenter.input_size
+                    z = self.crop_max_zoom
+                    region = crop_region(
+                        box, shape, margin=self.crop_margin, min_size=(int(h / z), int(w / z))
+                    )
                 method = "crop" if crop else "full"
                 segs = self._forward(self.segmenter, img, clk, "segmenter", region)
                 k = choose_prompted(segs, box)
                 mask = segs.masks[k]  # type: ignore[index]
-                obstacles = _union(segs.masks, k, shape)
+                obstacles = _union(segs.masks, shape)
             check = validate_mask(mask, box, self.limits)
             clk.lap("prompt")
         except MaskRejectedError as exc:

@@ -29,7 +29,9 @@ FALLBACKS = ("depth", "grabcut", "auto")
 
 
 def _largest_blob(mask: np.ndarray, connectivity: int = 8) -> np.ndarray:
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(
+        mask.view(np.uint8), connectivity=connectivity
+    )
     if n <= 1:
         return np.zeros(mask.shape, bool)
     k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))

@@ -118,9 +118,11 @@ def crop_region(
     *,
     margin: float = 0.25,
     min_margin_px: int = 24,
+    min_size: tuple[int, int] = (0, 0),
 ) -> tuple[int, int, int, int]:
     """Integer crop ``(x1, y1, x2, y2)`` around a box: ``margin`` x its size on each side
-    (at least ``min_margin_px``), clipped to the image."""
+    (at least ``min_margin_px``), grown about its centre to at least ``min_size`` (h, w)
+    where the image allows (shifted inwards at the borders), clipped to the image."""
     if not margin >= 0 or min_margin_px < 0:
         raise InputError(f"margin must be >= 0, got {margin}, {min_margin_px}")
     b = np.asarray(box, dtype=float).reshape(4)
@@ -128,5 +130,18 @@ def crop_region(
         raise InputError(f"prompt box {tuple(b)} is empty")
     w, h = b[2] - b[0], b[3] - b[1]
     mx, my = max(margin * w, min_margin_px), max(margin * h, min_margin_px)
-    grown = (b[0] - mx, b[1] - my, b[2] + mx, b[3] + my)
-    return box_pixels(grown, image_shape)
+    x1, y1, x2, y2 = b[0] - mx, b[1] - my, b[2] + mx, b[3] + my
+    H, W = image_shape
+    x1, x2 = _at_least(x1, x2, min(float(min_size[1]), W), W)
+    y1, y2 = _at_least(y1, y2, min(float(min_size[0]), H), H)
+    return box_pixels((x1, y1, x2, y2), image_shape)
+
+
+def _at_least(lo: float, hi: float, size: float, limit: float) -> tuple[float, float]:
+    """Grow [lo, hi) about its centre to ``size``, then shift it inside [0, limit)."""
+    if hi - lo < size:
+        c = 0.5 * (lo + hi)
+        lo, hi = c - size / 2, c + size / 2
+        shift = max(0.0, -lo) - max(0.0, hi - limit)
+        lo, hi = lo + shift, hi + shift
+    return lo, hi

@@ -93,10 +93,10 @@ def sidecar_names(path: Path) -> tuple[str, ...] | None:
         if isinstance(data, dict):
             for key in ("names", "classes"):
                 if key in data:
-                    names = _names_from_value(data[key])
-                    if names is None:
+                    found = _names_from_value(data[key])
+                    if found is None:
                         raise ModelFormatError(f"{js}: {key!r} must be a list or {{i: name}}")
-                    return names
+                    return found
     return None
 
 
