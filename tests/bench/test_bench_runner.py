@@ -65,7 +65,8 @@ def test_resume_skips_finished_trials_and_keeps_results(tmp_path, configs) -> No
         (["--power-watts", "-3"], "--power-watts must be"),
     ],
 )
-def test_bench_cli_bad_input_exits_2(args, match, tmp_path, capsys) -> None:
+def test_bench_cli_bad_input_exits_2(args, match, tmp_path, capsys, monkeypatch) -> None:
+    monkeypatch.setenv("LIGHTGRASP_MODELS", str(tmp_path / "no-models"))
     assert main(["bench", "--out", str(tmp_path), *args]) == 2
     err = capsys.readouterr().err
     assert match in err and err.count("\n") == 1

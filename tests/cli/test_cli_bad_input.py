@@ -110,7 +110,8 @@ CASES = [
 
 
 @pytest.mark.parametrize("argv, match", CASES, ids=[" ".join(c[0][:3]) for c in CASES])
-def test_bad_input_exits_2_with_one_line(argv, match, files, capsys) -> None:
+def test_bad_input_exits_2_with_one_line(argv, match, files, capsys, monkeypatch) -> None:
+    monkeypatch.setenv("LIGHTGRASP_MODELS", str(files / "no-models"))
     args = [a.replace("{d}", str(files)) for a in argv]
     if args and args[0] == "bench":
         args += ["--out", str(files / "out"), "--no-progress"]
