@@ -11,9 +11,7 @@ from lightgrasp.config.items import load_item_catalogue
 from lightgrasp.config.robot import load_robot_config
 from lightgrasp.config.task import load_task_config
 from lightgrasp.config.world import load_world_config
-from lightgrasp.kinematics import arm_from_config
-from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
-from lightgrasp.task.site import site_from_world
+from lightgrasp.task import EventLog, GatedArm, PickAndPlace
 
 
 @dataclass
@@ -31,32 +29,16 @@ def configs():
 
 @pytest.fixture
 def make_rig(configs) -> Iterator:
-    from lightgrasp.sim import SimWorld, make_scene
+    from lightgrasp.bench.simtask import build_sim_task
+    from lightgrasp.sim import make_scene
 
     worlds = []
 
     def build(level: int = 1, seed: int = 7, items: tuple[str, ...] | None = None) -> Rig:
         rc, tc, wc, cat = configs
-        scene = make_scene(level, seed, cat, wc, items=items)
-        site = site_from_world(wc)
-        world = SimWorld(rc, wc, cat, scene, q_init=site.observe_q_array)
-        worlds.append(world)
-        log = EventLog(clock=lambda: world.sim_time)
-        model = arm_from_config(rc.arm)
-        gated = GatedArm(world.arm, rc, model, log)
-        task = PickAndPlace(
-            arm=gated,
-            gripper=world.gripper,
-            base=world.base,
-            camera=world.camera,
-            perceiver=OraclePerceiver(min_pixels=tc.perception.min_mask_pixels),
-            robot_cfg=rc,
-            arm_model=model,
-            task_cfg=tc,
-            site=site,
-            log=log,
-        )
-        return Rig(world, task, gated, log)
+        sim = build_sim_task(rc, tc, wc, cat, make_scene(level, seed, cat, wc, items=items))
+        worlds.append(sim.world)
+        return Rig(sim.world, sim.task, sim.gated, sim.log)
 
     yield build
     for w in worlds:

@@ -342,30 +342,14 @@ def run_fault(
     then (after a halting outcome) ask for the next item and check nothing moves."""
     import traceback
 
-    from lightgrasp.kinematics import arm_from_config
-    from lightgrasp.sim import SimWorld, make_scene
-    from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace, write_jsonl
-    from lightgrasp.task.site import site_from_world
+    from lightgrasp.bench.simtask import build_sim_task
+    from lightgrasp.sim import make_scene
+    from lightgrasp.task import write_jsonl
 
     scene = make_scene(level, seed, catalogue, world_cfg)
-    site = site_from_world(world_cfg)
-    model = arm_from_config(robot_cfg.arm)
     item = scene.items[0].name
-    with SimWorld(robot_cfg, world_cfg, catalogue, scene, q_init=site.observe_q_array) as world:
-        log = EventLog(clock=lambda: world.sim_time)
-        gated = GatedArm(world.arm, robot_cfg, model, log)
-        task = PickAndPlace(
-            arm=gated,
-            gripper=world.gripper,
-            base=world.base,
-            camera=world.camera,
-            perceiver=OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels),
-            robot_cfg=robot_cfg,
-            arm_model=model,
-            task_cfg=task_cfg,
-            site=site,
-            log=log,
-        )
+    with build_sim_task(robot_cfg, task_cfg, world_cfg, catalogue, scene) as sim:
+        world, task, gated, log = sim.world, sim.task, sim.gated, sim.log
         log.add("fault", name=spec.name, expected=spec.expected, item=item)
         spec.setup(world, task, item)
         observed, reason, error, states = "exception", "", "", ()

@@ -21,14 +21,13 @@ from typing import Any
 from lightgrasp.bench.progress import progress_bar
 from lightgrasp.bench.records import AttemptRecord, BenchMeta, now_iso
 from lightgrasp.bench.report import load_results, write_results
+from lightgrasp.bench.simtask import build_sim_task
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.errors import InputError, LightgraspError
 from lightgrasp.io import atomic_write_bytes
-from lightgrasp.kinematics import arm_from_config
-from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace, write_jsonl
+from lightgrasp.task import OraclePerceiver, write_jsonl
 from lightgrasp.task.pick import AttemptResult
-from lightgrasp.task.site import Site, site_from_world
 
 
 @dataclass(frozen=True)
@@ -149,7 +148,7 @@ def run_benchmark(
 ) -> dict[str, Any]:
     """Run the benchmark; returns the summary dict written to ``results.json``."""
     from lightgrasp.bench.hardware import hardware_report
-    from lightgrasp.sim import SimWorld, make_scene
+    from lightgrasp.sim import make_scene
 
     perceiver = _perceiver(opts.perception, task_cfg)
     out = opts.out_dir
@@ -177,8 +176,6 @@ def run_benchmark(
         power_watts=opts.power_watts,
     )
     masses = {item.name: item.mass_kg * 1000.0 for item in catalogue.items}
-    arm_model = arm_from_config(robot_cfg.arm)
-    site: Site = site_from_world(world_cfg)
 
     plan: list[tuple[int, int, Any]] = []
     for level in opts.levels:
@@ -197,21 +194,10 @@ def run_benchmark(
             if len(todo) != len(order):
                 # a partially finished trial is re-run from its start: same seed, same scene
                 records = [r for r in records if (r.level, r.trial) != (level, trial)]
-            world = SimWorld(robot_cfg, world_cfg, catalogue, scene, q_init=site.observe_q_array)
-            log = EventLog(clock=lambda w=world: w.sim_time)
-            gated = GatedArm(world.arm, robot_cfg, arm_model, log)
-            task = PickAndPlace(
-                arm=gated,
-                gripper=world.gripper,
-                base=world.base,
-                camera=world.camera,
-                perceiver=perceiver,
-                robot_cfg=robot_cfg,
-                arm_model=arm_model,
-                task_cfg=task_cfg,
-                site=site,
-                log=log,
+            sim = build_sim_task(
+                robot_cfg, task_cfg, world_cfg, catalogue, scene, perceiver=perceiver
             )
+            world, task, log = sim.world, sim.task, sim.log
             for name in order:
                 t0, s0 = time.perf_counter(), world.sim_time
                 res = task.run_item(name)
@@ -223,6 +209,7 @@ def run_benchmark(
                 bar.advance()
                 write_results(out, records, meta, item_masses_g=masses, plots=False)
             write_jsonl(out / "logs" / f"level{level}_trial{trial}.jsonl", log.events)
+            sim.close()  # frees the renderers' GL contexts
     meta = dataclasses.replace(meta, finished=now_iso())
     paths = write_results(out, records, meta, item_masses_g=masses, plots=True)
     data = json.loads(Path(paths["json"]).read_text())

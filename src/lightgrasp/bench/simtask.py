@@ -1,0 +1,68 @@
+"""The real task on a simulated robot: one place that wires a ``SimWorld``'s devices,
+the motion gate, a perceiver and the event log into a ``PickAndPlace``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from lightgrasp.config.items import ItemCatalogue
+from lightgrasp.config.robot import RobotConfig
+from lightgrasp.config.task import TaskConfig
+from lightgrasp.config.world import WorldConfig
+from lightgrasp.kinematics import arm_from_config
+from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
+from lightgrasp.task.site import site_from_world
+
+
+@dataclass
+class SimTask:
+    """A simulated world with the task on top; close it (or use ``with``) when done."""
+
+    world: Any  # lightgrasp.sim.SimWorld
+    task: PickAndPlace
+    gated: GatedArm
+    log: EventLog
+
+    def close(self) -> None:
+        self.world.close()
+
+    def __enter__(self) -> SimTask:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def build_sim_task(
+    robot_cfg: RobotConfig,
+    task_cfg: TaskConfig,
+    world_cfg: WorldConfig,
+    catalogue: ItemCatalogue,
+    scene: Any,
+    *,
+    perceiver: Any = None,
+    camera: Any = None,
+) -> SimTask:
+    """World from ``scene`` with the arm in the observe pose, the gated arm, and the task
+    (oracle perception unless ``perceiver`` is given; ``camera`` wraps the sim camera)."""
+    from lightgrasp.sim import SimWorld
+
+    site = site_from_world(world_cfg)
+    world = SimWorld(robot_cfg, world_cfg, catalogue, scene, q_init=site.observe_q_array)
+    log = EventLog(clock=lambda: world.sim_time)
+    model = arm_from_config(robot_cfg.arm)
+    gated = GatedArm(world.arm, robot_cfg, model, log)
+    task = PickAndPlace(
+        arm=gated,
+        gripper=world.gripper,
+        base=world.base,
+        camera=camera(world) if camera is not None else world.camera,
+        perceiver=perceiver or OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels),
+        robot_cfg=robot_cfg,
+        arm_model=model,
+        task_cfg=task_cfg,
+        site=site,
+        log=log,
+    )
+    return SimTask(world, task, gated, log)
