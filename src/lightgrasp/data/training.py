@@ -231,12 +231,15 @@ def _checkpoint_callback(opts: TrainOptions) -> Any:
     return on_model_save
 
 
-def _checkpoint_epoch(path: Path) -> int:
-    """Epoch stored in an Ultralytics checkpoint (-1: a finished, stripped one)."""
+def checkpoint_progress(path: Path) -> tuple[int, int]:
+    """(epochs done, epochs planned) of an Ultralytics checkpoint; a finished, stripped
+    one reports (planned, planned)."""
     import torch
 
     ckpt = torch.load(path, map_location="cpu", weights_only=False)
-    return int(ckpt.get("epoch", -1))
+    planned = int((ckpt.get("train_args") or {}).get("epochs", 0))
+    epoch = int(ckpt.get("epoch", -1))
+    return (planned, planned) if epoch < 0 else (epoch + 1, planned)
 
 
 def _set_threads(threads: int) -> None:
@@ -268,7 +271,8 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
                     _copy_atomic(csv, opts.run_dir / "results.csv")
             if not last.is_file():
                 raise InputError(f"--resume: no checkpoint at {last} or {saved}")
-            if _checkpoint_epoch(last) >= 0:
+            done, planned = checkpoint_progress(last)
+            if done < planned:  # else finished: only export and evaluate again
                 model = ul.YOLO(str(last))
                 model.add_callback("on_model_save", _checkpoint_callback(opts))
                 model.train(resume=True, workers=opts.workers, device="cpu", plots=False)
