@@ -131,7 +131,7 @@ def wait_for(page, predicate, timeout_s: float) -> None:
     while time.monotonic() - t0 < timeout_s:
         if predicate():
             return
-        page.wait_for_timeout(200)
+        page.wait_for_timeout(100)
     raise AssertionError(f"timed out; status {status_of(page)!r}")
 
 
@@ -177,7 +177,8 @@ def test_stop_button_stops_the_run(browser, server):
     page = open_console(browser, server)
     reset(page)
     page.click("#items button[data-item='soup_can']")
-    wait_for(page, lambda: page.locator("#state").inner_text() in ("align_base", "approach"), 60)
+    moving = ("align_base", "detect_near", "plan_grasp", "approach", "grasp", "lift", "carry")
+    wait_for(page, lambda: page.locator("#state").inner_text() in moving, 60)
     page.click("#stop")
     wait_for(page, lambda: status_of(page).startswith("stopped"), 30)
     assert "emergency_stop" in page.locator("#picks tbody tr").first.inner_text()

@@ -80,7 +80,12 @@ function renderState(s) {
   $("order-go").disabled = busy || s.status !== "idle";
 }
 
+let lastItems = "";
 function renderItems(items, canPick) {
+  // re-render only on change: replacing the buttons under the pointer would eat clicks
+  const key = JSON.stringify([items, canPick]);
+  if (key === lastItems) return;
+  lastItems = key;
   $("items").innerHTML = items.map((it) => {
     const where = it.delivered ? "delivered" : (it.on_shelf === false ? "not on shelf" : (it.on_shelf ? "on shelf" : ""));
     const cls = it.delivered ? "delivered" : (it.on_shelf === false ? "gone" : "");
@@ -154,6 +159,6 @@ $("stop").addEventListener("click", () => post("/api/stop"));
 $("reset").addEventListener("click", () => post("/api/reset"));
 
 poll();
-setInterval(poll, 500);
+setInterval(poll, 400);
 refreshCamera();
 loadResults();
