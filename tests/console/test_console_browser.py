@@ -136,8 +136,13 @@ def wait_for(page, predicate, timeout_s: float) -> None:
 
 
 def reset(page) -> None:
-    page.click("#reset")
+    page.click("#reset")  # the world is rebuilt: "starting" (~1-2 s), then "idle"
+    try:
+        wait_for(page, lambda: not status_of(page).startswith("idle"), 5)
+    except AssertionError:
+        pass  # rebuilt before the page saw it
     wait_for(page, lambda: status_of(page).startswith("idle"), 60)
+    page.wait_for_selector("#items button[data-item]:not([disabled])", timeout=10_000)
 
 
 def test_page_loads_and_camera_updates(browser, server):
