@@ -48,7 +48,7 @@ def trial_seed(seed: int, level: int, trial: int) -> int:
     return int(seed) * 1000 + int(level) * 100 + int(trial)
 
 
-def _perceiver(name: str, task_cfg: TaskConfig) -> Any:
+def make_sim_perceiver(name: str, task_cfg: TaskConfig) -> Any:
     if name == "oracle":
         return OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels)
     if name == "model":  # missing model files: ModelNotInstalledError naming the path
@@ -150,7 +150,7 @@ def run_benchmark(
     from lightgrasp.bench.hardware import hardware_report
     from lightgrasp.sim import make_scene
 
-    perceiver = _perceiver(opts.perception, task_cfg)
+    perceiver = make_sim_perceiver(opts.perception, task_cfg)
     out = opts.out_dir
     out.mkdir(parents=True, exist_ok=True)
     (out / "logs").mkdir(exist_ok=True)

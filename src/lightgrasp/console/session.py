@@ -127,7 +127,7 @@ def sim_backend(
     perception: str = "oracle",
 ) -> Backend:
     """A fresh simulated world with the shelf of ``level`` (seeded) and the task on top."""
-    from lightgrasp.bench.runner import _perceiver
+    from lightgrasp.bench.runner import make_sim_perceiver
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.config.robot import load_robot_config
     from lightgrasp.config.task import load_task_config
@@ -151,7 +151,7 @@ def sim_backend(
         gripper=world.gripper,
         base=world.base,
         camera=world.camera,
-        perceiver=_perceiver(perception, task_cfg),
+        perceiver=make_sim_perceiver(perception, task_cfg),
         robot_cfg=robot_cfg,
         arm_model=model,
         task_cfg=task_cfg,
