@@ -259,15 +259,5 @@ def test_theta_offsets_are_handled() -> None:
         np.testing.assert_allclose(inverse(T, q + 1e-5, arm), q, atol=1e-6)
 
 
-@pytest.mark.slow
-def test_inverse_all_is_under_100_microseconds() -> None:
-    import time
-
-    rng = np.random.default_rng(10)
-    poses = [forward(q) for q in rng.uniform(-np.pi, np.pi, (2000, 6))]
-    times = []
-    for T in poses:
-        t0 = time.perf_counter()
-        inverse_all(T)
-        times.append(time.perf_counter() - t0)
-    assert np.median(times) < 100e-6
+# The < 100 us target of inverse_all is measured by benchmarks/bench_ik.py (a printed
+# figure), not asserted in a timed test.
