@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -155,7 +155,7 @@ def _flipped(R: np.ndarray) -> np.ndarray:
 
 
 def _both_sides(
-    make: Callable[[np.ndarray], Iterator[Candidate]], R: np.ndarray, flip: bool
+    make: Callable[[np.ndarray], Iterable[Candidate]], R: np.ndarray, flip: bool
 ) -> Iterator[Candidate]:
     """Candidates of ``R`` interleaved with those of its flipped twin (when ``flip``)."""
     if not flip:
@@ -187,7 +187,7 @@ def _candidates(
             yield from _both_sides(
                 lambda F: search.along_axis(F, "top", "rotated_90", "top"), R, flip
             )
-            yield from _both_sides(lambda F: iter(search.rims(F, "top")), R, flip)
+            yield from _both_sides(lambda F: search.rims(F, "top"), R, flip)
     else:
         R = gg.top_frame(across)
         yield from _both_sides(
@@ -199,8 +199,8 @@ def _candidates(
             R90,
             flip,
         )
-        yield from _both_sides(lambda F: iter(search.rims(F, "top")), R, flip)
-        yield from _both_sides(lambda F: iter(search.rims(F, "top")), R90, flip)
+        yield from _both_sides(lambda F: search.rims(F, "top"), R, flip)
+        yield from _both_sides(lambda F: search.rims(F, "top"), R90, flip)
 
 
 def plan_grasp(
