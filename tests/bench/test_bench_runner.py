@@ -42,7 +42,10 @@ def test_runner_writes_every_output_and_counts_successes(tmp_path, configs) -> N
         assert (tmp_path / rec["annotated_image"]).is_file()
     s = data["levels"]["1"]["summary"]
     assert s["success_rate"] == 1.0
-    assert s["csr"] == pytest.approx(1.0 / (s["exec_time_s"]["mean"] * 15.0))
+    meta = data["meta"]
+    if meta["power_source"] == "declared":  # this machine exposes no power counter
+        assert meta["power_watts"] == 15.0
+    assert s["csr"] == pytest.approx(1.0 / (s["exec_time_s"]["mean"] * meta["power_watts"]))
     lines = (tmp_path / "logs" / "level1_trial1.jsonl").read_text().splitlines()
     assert any(json.loads(ln)["kind"] == "outcome" for ln in lines)
 

@@ -147,7 +147,7 @@ def run_benchmark(
     argv: list[str] | None = None,
 ) -> dict[str, Any]:
     """Run the benchmark; returns the summary dict written to ``results.json``."""
-    from lightgrasp.bench.hardware import hardware_report
+    from lightgrasp.bench.hardware import PowerMeter, hardware_report, resolve_power
     from lightgrasp.sim import make_scene
 
     perceiver = make_sim_perceiver(opts.perception, task_cfg)
@@ -184,7 +184,10 @@ def run_benchmark(
             scene = make_scene(level, seed, catalogue, world_cfg, items=opts.items)
             plan.append((level, trial, scene))
     total = sum(len(s.items) for _, _, s in plan)
-    with progress_bar(total, "benchmark", enabled=opts.show_progress) as bar:
+    # Power over the whole run where the machine exposes it (RAPL / nvidia-smi), else the
+    # declared --power-watts; the source is stated in the results.
+    meter = PowerMeter()
+    with meter, progress_bar(total, "benchmark", enabled=opts.show_progress) as bar:
         for level, trial, scene in plan:
             order = [p.name for p in scene.items]  # left to right
             todo = [n for n in order if (level, trial, n) not in done]
@@ -210,7 +213,8 @@ def run_benchmark(
                 write_results(out, records, meta, item_masses_g=masses, plots=False)
             write_jsonl(out / "logs" / f"level{level}_trial{trial}.jsonl", log.events)
             sim.close()  # frees the renderers' GL contexts
-    meta = dataclasses.replace(meta, finished=now_iso())
+    watts, source = resolve_power(meter, opts.power_watts)
+    meta = dataclasses.replace(meta, finished=now_iso(), power_watts=watts, power_source=source)
     paths = write_results(out, records, meta, item_masses_g=masses, plots=True)
     data = json.loads(Path(paths["json"]).read_text())
     return data
