@@ -115,10 +115,10 @@ def test_unknown_item_is_refused_before_anything_moves(capsys) -> None:
 
 
 def test_live_camera_without_models_is_a_clear_error(tmp_path: Path, capsys) -> None:
-    from lightgrasp.cli.real import make_perceiver
     from lightgrasp.config.hardware import load_hardware_config
     from lightgrasp.config.task import load_task_config
     from lightgrasp.errors import InputError, ModelNotInstalledError
+    from lightgrasp.task.real import make_perceiver
 
     hw = load_hardware_config()
     with pytest.raises(InputError, match="needs a replay camera"):

@@ -8,10 +8,10 @@ import io
 import numpy as np
 import pytest
 
-from lightgrasp.cli.real import MaskFilePerceiver, build_run, prepare, run_item
 from lightgrasp.errors import PerceptionError
 from lightgrasp.geometry import pose_to_matrix
 from lightgrasp.task import ItemNotFoundError, State
+from lightgrasp.task.real import MaskFilePerceiver, build_run, prepare, run_item
 
 
 @pytest.fixture

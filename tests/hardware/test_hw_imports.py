@@ -17,6 +17,7 @@ MODULES = (
     "lightgrasp.hardware.loopback",
     "lightgrasp.cli.hw",
     "lightgrasp.cli.real",
+    "lightgrasp.task.real",
     "lightgrasp.ros",
 )
 

@@ -248,8 +248,8 @@ def test_failures_during_a_move() -> None:
 )
 def test_task_maps_arm_faults_to_its_outcomes(fault: str, outcome: str) -> None:
     """The dry-run set with its planning RTDE failing the first grasp approach (moveL)."""
-    from lightgrasp.cli.real import build_run, prepare, run_item
     from lightgrasp.hardware.dryrun import PlanningRTDE
+    from lightgrasp.task.real import build_run, prepare, run_item
 
     run = build_run(None, dry_run=True, perception="mask_files", stream=io.StringIO())
     rtde = run.devices.arm._c

@@ -114,8 +114,8 @@ def _scenario() -> int:
     from std_msgs.msg import String
     from std_srvs.srv import Trigger
 
-    from lightgrasp.cli.real import annotated_image, build_run, prepare, run_item
     from lightgrasp.ros.node import make_node
+    from lightgrasp.task.real import annotated_image, build_run, prepare, run_item
 
     rclpy.init()
     run = build_run(None, dry_run=True, perception="mask_files", stream=io.StringIO())

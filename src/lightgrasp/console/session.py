@@ -76,7 +76,7 @@ def annotate_masks(rgb: np.ndarray, masks: dict[str, np.ndarray]) -> np.ndarray:
 
 def annotate_attempt(res: AttemptResult) -> np.ndarray | None:
     """The near frame with the item's contour, PCA axes and the grasp (RGB), or None."""
-    from lightgrasp.cli.real import annotated_image
+    from lightgrasp.task.real import annotated_image
 
     return annotated_image(res)
 
@@ -163,7 +163,7 @@ def sim_backend(
 
 def real_backend(config: str | None, *, dry_run: bool = False) -> Backend:
     """The devices of a hardware config (``configs/robot-real.yaml``), prepared."""
-    from lightgrasp.cli.real import build_run, prepare
+    from lightgrasp.task.real import build_run, prepare
 
     run = build_run(config, dry_run=dry_run)
     prepare(run)

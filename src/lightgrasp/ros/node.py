@@ -47,7 +47,7 @@ def make_node(
     from std_msgs.msg import String
     from std_srvs.srv import Trigger
 
-    from lightgrasp.cli.real import result_summary
+    from lightgrasp.task.real import result_summary
 
     class GraspNode(Node):  # type: ignore[misc]
         def __init__(self) -> None:
@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError as exc:
         print(f"rclpy is not installed ({exc}): pip install 'lightgrasp[ros]'", file=sys.stderr)
         return 2
-    from lightgrasp.cli.real import annotated_image, build_run, prepare, run_item
+    from lightgrasp.task.real import annotated_image, build_run, prepare, run_item
 
     run = build_run(
         args.config, dry_run=args.dry_run, replay=args.replay, perception=args.perception
