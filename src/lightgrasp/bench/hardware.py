@@ -102,18 +102,25 @@ def parse_cgroup_cpu_max(text: str) -> float | None:
     return round(int(parts[0]) / int(parts[1]), 2)
 
 
-def _gpus(nvidia_smi: str = "nvidia-smi") -> list[str]:
+def _nvidia_smi_query(nvidia_smi: str, fields: str, fmt: str) -> str | None:
+    """stdout of ``nvidia-smi --query-gpu=FIELDS --format=FMT``, None when unavailable."""
     if shutil.which(nvidia_smi) is None:
-        return []
+        return None
     try:
-        out = subprocess.run(
-            [nvidia_smi, "--query-gpu=name,memory.total,driver_version", "--format=csv,noheader"],
+        return subprocess.run(
+            [nvidia_smi, f"--query-gpu={fields}", f"--format={fmt}"],
             capture_output=True,
             text=True,
             timeout=10,
             check=True,
         ).stdout
     except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def _gpus(nvidia_smi: str = "nvidia-smi") -> list[str]:
+    out = _nvidia_smi_query(nvidia_smi, "name,memory.total,driver_version", "csv,noheader")
+    if out is None:
         return []
     gpus = []
     for line in out.strip().splitlines():
@@ -189,17 +196,8 @@ def _nvidia_smi_ok(nvidia_smi: str) -> bool:
 
 
 def _query_gpu_power(nvidia_smi: str) -> dict[str, float]:
-    if shutil.which(nvidia_smi) is None:
-        return {}
-    try:
-        out = subprocess.run(
-            [nvidia_smi, "--query-gpu=index,power.draw", "--format=csv,noheader,nounits"],
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=True,
-        ).stdout
-    except (OSError, subprocess.SubprocessError):
+    out = _nvidia_smi_query(nvidia_smi, "index,power.draw", "csv,noheader,nounits")
+    if out is None:
         return {}
     readings = {}
     for line in out.splitlines():
