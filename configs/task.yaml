@@ -2,6 +2,11 @@
 # Loaded by lightgrasp.config.load_task_config; unknown keys are errors.
 perception:
   camera_side: left             # primary sensor; the right one is the fallback
+  # --perception model: two-stage-crop (detector -> segmenter on a crop around the box;
+  # ours, default) | two-stage-full (the paper's: segment the whole frame, keep the mask
+  # best matching the box) | one-stage (YOLO11n-seg over the items) | detector+fallback
+  # (no segmentation model: depth discontinuity / GrabCut inside the box)
+  pipeline: two-stage-crop
   detector_confidence: 0.7      # paper: YOLO11n threshold
   segmenter_confidence: 0.6     # paper: FastSAM threshold
   posture_method: depth         # depth (ours) | paper (centroid-enhanced point distance)

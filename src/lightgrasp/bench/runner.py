@@ -41,6 +41,8 @@ class BenchOptions:
     power_watts: float | None = None
     items: tuple[str, ...] | None = None
     show_progress: bool = True
+    pipeline: str | None = None  # --perception model: overrides task.perception.pipeline
+    models_dir: Path | None = None
 
 
 def trial_seed(seed: int, level: int, trial: int) -> int:
@@ -48,14 +50,38 @@ def trial_seed(seed: int, level: int, trial: int) -> int:
     return int(seed) * 1000 + int(level) * 100 + int(trial)
 
 
-def make_sim_perceiver(name: str, task_cfg: TaskConfig) -> Any:
+def make_sim_perceiver(
+    name: str,
+    task_cfg: TaskConfig,
+    *,
+    pipeline: str | None = None,
+    models_dir: Path | None = None,
+) -> Any:
     if name == "oracle":
         return OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels)
     if name == "model":  # missing model files: ModelNotInstalledError naming the path
         from lightgrasp.task.model_perceiver import ModelPerceiver
 
-        return ModelPerceiver.from_task_config(task_cfg)
+        return ModelPerceiver.from_task_config(
+            task_cfg, pipeline=pipeline, models_dir=models_dir
+        )
     raise InputError(f"unknown perception {name!r}: expected oracle or model")
+
+
+def _model_facts(perceiver: Any) -> dict[str, Any]:
+    """Which pipeline and ONNX files a model perceiver runs (empty for the oracle)."""
+    pipe = getattr(perceiver, "pipeline", None)
+    if pipe is None:
+        return {}
+    from lightgrasp.io import sha256_file
+
+    models = {}
+    for role in ("detector", "segmenter", "one_stage"):
+        m = getattr(pipe, role, None)
+        path = getattr(m, "path", None)
+        if path is not None:
+            models[role] = {"file": Path(path).name, "sha256": sha256_file(path)[:16]}
+    return {"pipeline": pipe.pipeline, "models": models}
 
 
 def _record(
@@ -150,7 +176,9 @@ def run_benchmark(
     from lightgrasp.bench.hardware import PowerMeter, hardware_report, resolve_power
     from lightgrasp.sim import make_scene
 
-    perceiver = make_sim_perceiver(opts.perception, task_cfg)
+    perceiver = make_sim_perceiver(
+        opts.perception, task_cfg, pipeline=opts.pipeline, models_dir=opts.models_dir
+    )
     out = opts.out_dir
     out.mkdir(parents=True, exist_ok=True)
     (out / "logs").mkdir(exist_ok=True)
@@ -174,6 +202,7 @@ def run_benchmark(
         started=now_iso(),
         hardware=hardware_report(),
         power_watts=opts.power_watts,
+        extra=_model_facts(perceiver),
     )
     masses = {item.name: item.mass_kg * 1000.0 for item in catalogue.items}
 

@@ -29,6 +29,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         "segmenter (default: oracle)",
     )
     p.add_argument(
+        "--pipeline",
+        default=None,
+        choices=("two-stage-crop", "two-stage-full", "one-stage", "detector+fallback"),
+        help="--perception model: which pipeline (default: task config perception.pipeline)",
+    )
+    p.add_argument(
+        "--models", type=Path, default=None, help="directory of the ONNX models (default models/)"
+    )
+    p.add_argument(
         "--items", default=None, help="comma-separated subset of the level's items (default: all)"
     )
     p.add_argument(
@@ -105,10 +114,10 @@ def run(args: argparse.Namespace) -> int:
         return _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue)
     if args.perception == "model":  # check the model files before building anything
         from lightgrasp.errors import ModelNotInstalledError
-        from lightgrasp.perception.models.files import DEFAULT_PIPELINE, require_models
+        from lightgrasp.perception.models.files import require_models
 
         try:
-            require_models(DEFAULT_PIPELINE)
+            require_models(args.pipeline or task_cfg.perception.pipeline, args.models)
         except ModelNotInstalledError as exc:
             raise ModelNotInstalledError(
                 f"--perception model: no perception model is installed: {exc}; "
@@ -126,6 +135,8 @@ def run(args: argparse.Namespace) -> int:
         power_watts=args.power_watts,
         items=items,
         show_progress=not args.no_progress and not args.json,
+        pipeline=args.pipeline,
+        models_dir=args.models,
     )
     data = run_benchmark(
         opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue

@@ -3,6 +3,7 @@
     lightgrasp dataset --out DIR --split train|val|test|all --num N --seed S
                        [--workers K] [--shard k/n] [--imgsz WxH] [--config YAML]
     lightgrasp dataset merge DIR SRC [SRC ...]
+    lightgrasp dataset crops DIR [--per-frame 2] [--size 256x256]
 
 Writes the Ultralytics YOLO layout described in docs/dataset.md (shared images, the
 ``det``, ``seg`` and ``seg-items`` label sets with their ``data.yaml``, instance maps,
@@ -70,6 +71,25 @@ def register(subparsers: Any) -> None:
     m.add_argument("sources", nargs="+", help="dataset folders to copy from")
     m.add_argument("--items-config", dest="merge_items_config", default=None)
     m.set_defaults(func=run_merge)
+    c = sub.add_parser(
+        "crops",
+        help="cut box-prompt crops (the seg-crops label set) out of a rendered dataset",
+        description="Cut crops around jittered item boxes, as the two-stage-crop pipeline "
+        "does at run time, with polygons of every item inside: the training set of the "
+        "crop segmenter (DIR/seg-crops). No rendering; existing crops are kept.",
+    )
+    c.add_argument("data", help="dataset folder written by `lightgrasp dataset`")
+    c.add_argument("--split", dest="crop_split", choices=("train", "val", "test", "all"),
+                   default="all")
+    c.add_argument("--per-frame", type=int, default=2, help="crops per frame (default 2)")
+    c.add_argument("--size", default="256x256",
+                   help="minimum crop HxW = the segmenter input (default 256x256)")
+    c.add_argument("--margin", type=float, default=0.25, help="box margin (default 0.25)")
+    c.add_argument("--box-jitter", type=float, default=0.05,
+                   help="detector-like box noise, x box size per side (default 0.05)")
+    c.add_argument("--crop-seed", type=int, default=0, help="crop seed (default 0)")
+    c.add_argument("--quiet", dest="crop_quiet", action="store_true")
+    c.set_defaults(func=run_crops)
 
 
 def _split_sizes(args: argparse.Namespace) -> list[tuple[str, int]]:
@@ -168,4 +188,36 @@ def run_merge(args: argparse.Namespace) -> int:
         f"merged into {dest}: train {counts['train']}, val {counts['val']}, test "
         f"{counts['test']} frames ({counts['files_copied']} files copied)"
     )
+    return 0
+
+
+def run_crops(args: argparse.Namespace) -> int:
+    from lightgrasp.data.crops import CropOptions, make_crops, splits_arg
+
+    data = Path(args.data)
+    if not (data / "images").is_dir():
+        raise InputError(f"{data}: no images/ folder (render it with `lightgrasp dataset`)")
+    parts = str(args.size).lower().split("x")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        size = (int(parts[0]), int(parts[1]))
+    except ValueError:
+        raise InputError(f"--size must be HEIGHTxWIDTH, got {args.size!r}") from None
+    opts = CropOptions(
+        data=data,
+        splits=splits_arg(args.crop_split),
+        per_frame=args.per_frame,
+        margin=args.margin,
+        min_size=size,
+        box_jitter=args.box_jitter,
+        seed=args.crop_seed,
+    )
+    out = make_crops(opts, show_progress=not args.crop_quiet)
+    for split, c in out["counts"].items():
+        print(
+            f"{split}: {c['crops']} crops of {c['frames']} frames ({c['written']} written, "
+            f"{c['kept']} already there), {c['labels']} polygons"
+        )
+    print(f"data.yaml: {data / 'seg-crops' / 'data.yaml'}")
     return 0

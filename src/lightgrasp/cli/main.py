@@ -30,6 +30,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("pack", "lightgrasp.cli.real"),
     ("dataset", "lightgrasp.cli.dataset"),
     ("train", "lightgrasp.cli.train"),
+    ("evaluate", "lightgrasp.cli.evaluate"),
     ("console", "lightgrasp.cli.console"),
 )
 

@@ -50,13 +50,19 @@ def register(subparsers: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--data", required=True, help="dataset folder (or a data.yaml)")
-    p.add_argument("--model", required=True, choices=("det", "seg", "seg-items"))
+    p.add_argument("--model", required=True, choices=("det", "seg", "seg-items", "seg-crops"))
     p.add_argument("--imgsz", type=int, default=320, help="training image size (default 320)")
     p.add_argument("--epochs", type=int, default=15, help="epochs (default 15)")
     p.add_argument("--out", required=True, help="model path without extension, e.g. models/x")
     p.add_argument("--resume", action="store_true", help="continue the run from its checkpoint")
     p.add_argument("--fresh", action="store_true", help="start again over an existing run")
     p.add_argument("--weights", default=None, help="start a new run from these weights (.pt)")
+    p.add_argument(
+        "--init-weights",
+        default=None,
+        help="new run of the architecture, seeded with the matching tensors of this .pt "
+        "(e.g. a segmenter from the detector)",
+    )
     p.add_argument("--batch", type=int, default=16)
     p.add_argument("--workers", type=int, default=0, help="data loader workers (default 0)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
@@ -112,6 +118,7 @@ def run(args: argparse.Namespace) -> int:
         export_imgsz=_hw(args.export_imgsz),
         opset=args.opset,
         weights=Path(args.weights) if args.weights else None,
+        init_weights=Path(args.init_weights) if args.init_weights else None,
         patience=args.patience,
         seed=args.seed,
         train=not args.no_train,
@@ -119,8 +126,9 @@ def run(args: argparse.Namespace) -> int:
         evaluate=not args.no_eval,
         command="lightgrasp " + shlex.join(sys.argv[1:] if _from_cli() else _argv(args)),
     )
-    if opts.weights is not None and not opts.weights.is_file():
-        raise InputError(f"--weights {opts.weights} does not exist")
+    for flag, path in (("--weights", opts.weights), ("--init-weights", opts.init_weights)):
+        if path is not None and not path.is_file():
+            raise InputError(f"{flag} {path} does not exist")
     record = train_model(opts)
     test = record.get("test", {})
     print(

@@ -18,6 +18,10 @@ class TaskPerceptionConfig:
     segmenter_confidence: float
     posture_method: str
     min_mask_pixels: int
+    pipeline: str = "two-stage-crop"  # one of lightgrasp.perception.pipeline.PIPELINES
+
+
+PIPELINE_CHOICES = ("two-stage-crop", "two-stage-full", "one-stage", "detector+fallback")
 
 
 @dataclass(frozen=True)
@@ -72,6 +76,7 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
         segmenter_confidence=p.number("segmenter_confidence", 0.6, lo=0.0, hi=1.0),
         posture_method=p.string("posture_method", "depth", choices=("depth", "paper")),
         min_mask_pixels=p.integer("min_mask_pixels", 150, lo=1),
+        pipeline=p.string("pipeline", "two-stage-crop", choices=PIPELINE_CHOICES),
     )
     p.done()
     a = top.section("alignment")

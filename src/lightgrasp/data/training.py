@@ -24,7 +24,12 @@ from typing import Any
 
 from lightgrasp.errors import InputError, LightgraspError
 
-MODEL_YAMLS = {"det": "yolo11n.yaml", "seg": "yolo11n-seg.yaml", "seg-items": "yolo11n-seg.yaml"}
+MODEL_YAMLS = {
+    "det": "yolo11n.yaml",
+    "seg": "yolo11n-seg.yaml",
+    "seg-items": "yolo11n-seg.yaml",
+    "seg-crops": "yolo11n-seg.yaml",
+}
 """Model kind -> Ultralytics architecture YAML (and the dataset's label set)."""
 DEFAULT_PROJECT = Path("/work/datasets/runs")
 CAMERA_SIZE = (672, 376)  # ZED 2i WVGA (width, height)
@@ -80,7 +85,9 @@ class TrainOptions:
     checkpoint_dir: Path | None = None
     export_imgsz: tuple[int, int] | None = None
     opset: int = 12
+    dynamic: bool | None = None  # dynamic H, W in the ONNX; None: the detector only
     weights: Path | None = None
+    init_weights: Path | None = None  # a new run of the architecture YAML, seeded from these
     patience: int = 100
     seed: int = 0
     train: bool = True
@@ -108,6 +115,8 @@ class TrainOptions:
             raise InputError("--resume and --fresh exclude each other")
         if self.resume and self.weights is not None:
             raise InputError("--resume continues the run's own checkpoint: drop --weights")
+        if self.init_weights is not None and (self.resume or self.weights is not None):
+            raise InputError("--init-weights starts a new run: drop --resume / --weights")
         if self.export_imgsz is not None:
             h, w = self.export_imgsz
             if not (h % 32 == 0 and w % 32 == 0 and 32 <= h <= 1280 and 32 <= w <= 1280):
@@ -138,8 +147,19 @@ class TrainOptions:
         )
 
     @property
+    def onnx_dynamic(self) -> bool:
+        """The detector is exported with a dynamic H x W so the runtime can run a second,
+        larger pass on far views (``PipelineConfig.zoom_size``); its default size (the
+        metadata ``imgsz``) stays the training letterbox."""
+        return self.model == "det" if self.dynamic is None else bool(self.dynamic)
+
+    @property
     def onnx_shape(self) -> tuple[int, int]:
-        return self.export_imgsz if self.export_imgsz is not None else letterbox_shape(self.imgsz)
+        if self.export_imgsz is not None:
+            return self.export_imgsz
+        if self.model == "seg-crops":  # crops are about square: the square training size
+            return (self.imgsz, self.imgsz)
+        return letterbox_shape(self.imgsz)
 
 
 def resolve_data_yaml(data: Path, model: str) -> Path:
@@ -293,7 +313,9 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
                 batch=opts.batch,
                 workers=opts.workers,
                 device="cpu",
-                pretrained=False,
+                # --init-weights: Ultralytics copies every tensor whose name and shape
+                # match (backbone, neck, box branch) from that checkpoint
+                pretrained=str(opts.init_weights) if opts.init_weights is not None else False,
                 plots=False,
                 amp=False,
                 project=str(opts.project.resolve()),
@@ -327,6 +349,8 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
         record.update(export_onnx(ul, weights, opts))
     if opts.evaluate:
         record["test"] = evaluate(ul, weights, data_yaml, opts)
+        if opts.export and opts.model in ("seg", "seg-crops"):
+            record["runtime_mask_iou"] = runtime_mask_iou(Path(record["onnx"]), data_yaml, opts)
     write_model_card(opts, record, dataset_summary(data_yaml))
     return record
 
@@ -359,7 +383,7 @@ def export_onnx(ul: Any, weights: Path, opts: TrainOptions) -> dict[str, Any]:
             imgsz=[h, w],
             opset=opts.opset,
             simplify=True,
-            dynamic=False,
+            dynamic=opts.onnx_dynamic,
             half=False,
             device="cpu",
         )
@@ -370,6 +394,7 @@ def export_onnx(ul: Any, weights: Path, opts: TrainOptions) -> dict[str, Any]:
     return {
         "onnx": str(dst),
         "onnx_input": [1, 3, h, w],
+        "onnx_dynamic": opts.onnx_dynamic,
         "onnx_opset": opts.opset,
         "onnx_bytes": dst.stat().st_size,
         "onnx_sha256": digest,
@@ -399,6 +424,23 @@ def evaluate(ul: Any, weights: Path, data_yaml: Path, opts: TrainOptions) -> dic
         )
     out["images"] = int(getattr(metrics, "seen", 0) or 0) or None
     return out
+
+
+def runtime_mask_iou(onnx: Path, data_yaml: Path, opts: TrainOptions) -> dict[str, Any]:
+    """The exported segmenter through the runtime pipeline (onnxruntime), prompted with
+    the true boxes of the dataset's test frames, against the exact instance masks."""
+    from lightgrasp.data.evaluate import evaluate_masks
+    from lightgrasp.perception.models.yolo import YoloSegmenter
+    from lightgrasp.perception.pipeline import PerceptionPipeline
+
+    root = data_yaml.parent.parent  # DIR/<label set>/data.yaml -> DIR
+    if not (root / "instances" / "test").is_dir():
+        return {}
+    name = "two-stage-crop" if opts.model == "seg-crops" else "two-stage-full"
+    seg = YoloSegmenter(onnx, confidence=0.6, agnostic=True, threads=opts.threads)
+    pipe = PerceptionPipeline(name, segmenter=seg, segment_only=True)
+    summary, _ = evaluate_masks(pipe, root, "test", "gt")
+    return dict(summary, pipeline=name)
 
 
 def _names(data_yaml: Path) -> list[str]:
@@ -440,6 +482,8 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
         "det": "detector over the item classes",
         "seg": "class-agnostic segmenter (one class, plays FastSAM's role)",
         "seg-items": "one-stage segmenter over the item classes (detection + mask)",
+        "seg-crops": "class-agnostic crop segmenter (one class, FastSAM's role in the "
+        "two-stage-crop pipeline), trained on box-prompt crops",
     }[opts.model]
     h, w = opts.onnx_shape
     lines = [
@@ -458,14 +502,25 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
             else " (not exported)"
         )
         + " |",
-        f"| input | 1x3x{h}x{w} float32 RGB in [0, 1], letterboxed (pad 114), static shape, "
-        f"opset {opts.opset} |",
-        f"| training size | {opts.imgsz} (square mosaics); the 672x376 camera frame "
-        f"letterboxes to {w}x{round(376 * w / 672)} |",
+        f"| input | 1x3x{h}x{w} float32 RGB in [0, 1], letterboxed (pad 114), "
+        + ("dynamic H x W (default size in the metadata), " if opts.onnx_dynamic else "static, ")
+        + f"opset {opts.opset} |",
+        (
+            f"| training size | {opts.imgsz} (square mosaics) on crops of the frames "
+            "(`lightgrasp dataset crops`: box + 25 % margin, at least the input size) |"
+            if opts.model == "seg-crops"
+            else f"| training size | {opts.imgsz} (square mosaics); the 672x376 camera frame "
+            f"letterboxes to {w}x{round(376 * w / 672)} |"
+        ),
         f"| classes ({len(names)}) | {', '.join(f'{k} {n}' for k, n in enumerate(names))} |",
         f"| training data | seed {summary.get('seed', '?')}: train {frames.get('train', '?')}, "
         f"val {frames.get('val', '?')}, test {frames.get('test', '?')} frames |",
         f"| epochs | {record.get('epochs_done', '?')} of {opts.epochs} |",
+        *(
+            [f"| initialised from | `{opts.init_weights}` (tensors matching by name and shape) |"]
+            if opts.init_weights is not None
+            else []
+        ),
         f"| test mAP50 (box) | {metric('box_map50')} |",
         f"| test mAP50-95 (box) | {metric('box_map50_95')} |",
     ]
@@ -474,6 +529,14 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
             f"| test mAP50 (mask) | {metric('mask_map50')} |",
             f"| test mAP50-95 (mask) | {metric('mask_map50_95')} |",
         ]
+    runtime = record.get("runtime_mask_iou")
+    if runtime:
+        lines.append(
+            f"| runtime mask IoU (ONNX, {runtime.get('pipeline')}, true-box prompts, test "
+            f"split, exact instance masks) | median {runtime['iou_median']:.3f}, "
+            f"p10 {runtime['iou_p10']:.3f}, {runtime['at_least_0.9']:.0%} of "
+            f"{runtime['items']} items >= 0.9 |"
+        )
     lines += [
         f"| training time | {record.get('train_time_s') or '?'} s "
         f"(CPU, {opts.threads} torch thread(s)) |",

@@ -17,7 +17,7 @@ Every chosen mask is checked against its box (:func:`validate_mask`). Model file
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -62,6 +62,10 @@ class PipelineConfig:
     iou: float = 0.7
     crop_margin: float = 0.25
     crop_max_zoom: float = 1.0
+    # A second detector pass at this (H, W) when the item is not found at the model's own
+    # size (far views: items a few pixels wide at 192x320). Needs a dynamic-shape ONNX
+    # (`lightgrasp train` exports one); None or a static model: no second pass.
+    zoom_size: tuple[int, int] | None = (384, 672)
     fallback: str = "auto"
     threads: int = 2
     limits: MaskLimits = field(default_factory=MaskLimits)
@@ -91,6 +95,7 @@ class PerceptionResult:
     region: tuple[int, int, int, int] | None = None
     check: MaskCheck | None = None
     rejected: str | None = None
+    zoomed: bool = False  # the detections come from the zoom pass
 
     @property
     def box(self) -> tuple[float, float, float, float] | None:
@@ -138,19 +143,24 @@ class PerceptionPipeline:
         detector: Any = None,
         segmenter: Any = None,
         one_stage: Any = None,
+        detector_zoom: Any = None,
         crop_margin: float = 0.25,
         crop_max_zoom: float = 1.0,
         fallback: str = "auto",
         limits: MaskLimits | None = None,
         min_depth: float = 0.1,
         max_depth: float = 20.0,
+        segment_only: bool = False,
     ) -> None:
+        """``segment_only``: no detector, only :meth:`segment` with given boxes (e.g. to
+        score a segmenter against true boxes)."""
         self.pipeline = check_pipeline(pipeline)
         need = {"detector": detector, "segmenter": segmenter, "one-stage": one_stage}
         for role in ROLES[pipeline]:
-            if need[role] is None:
+            if need[role] is None and not (segment_only and role == "detector"):
                 raise InputError(f"the {pipeline} pipeline needs a {role} model")
         self.detector, self.segmenter, self.one_stage = detector, segmenter, one_stage
+        self.detector_zoom = detector_zoom
         self.crop_margin = float(crop_margin)
         if not crop_max_zoom > 0:
             raise InputError(f"crop_max_zoom must be > 0, got {crop_max_zoom}")
@@ -169,9 +179,16 @@ class PerceptionPipeline:
         kw: dict[str, Any] = {"iou": c.iou, "threads": c.threads}
         models: dict[str, Any] = {}
         if "detector" in paths:
-            models["detector"] = YoloDetector(
-                paths["detector"], confidence=c.detector_confidence, **kw
-            )
+            det = YoloDetector(paths["detector"], confidence=c.detector_confidence, **kw)
+            models["detector"] = det
+            if c.zoom_size is not None and det.info.input_shape[2] is None:
+                if tuple(c.zoom_size) != tuple(det.input_size):
+                    models["detector_zoom"] = YoloDetector(
+                        paths["detector"],
+                        confidence=c.detector_confidence,
+                        input_size=tuple(c.zoom_size),
+                        **kw,
+                    )
         if "segmenter" in paths:
             models["segmenter"] = YoloSegmenter(
                 paths["segmenter"], confidence=c.segmenter_confidence, agnostic=True, **kw
@@ -217,6 +234,8 @@ class PerceptionPipeline:
         self, rgb: np.ndarray, item: str | None = None, *, depth: np.ndarray | None = None
     ) -> PerceptionResult:
         """Detect (and, for ``item``, segment) in an RGB uint8 frame."""
+        if self.detector is None and self.one_stage is None:
+            raise InputError("this pipeline was built without a detector: use segment()")
         clk = _Clock()
         img = self._check_inputs(rgb, depth)
         if item is not None and item not in self.class_names:
@@ -226,11 +245,18 @@ class PerceptionPipeline:
         one = self.pipeline == "one-stage"
         dets = self._forward(self.one_stage if one else self.detector, img, clk, "detector")
         target = None if item is None else dets.best(item)
+        zoomed = False
+        if target is None and item is not None and self.detector_zoom is not None and not one:
+            zdets = self._forward(self.detector_zoom, img, clk, "detector")
+            ztarget = zdets.best(item)
+            if ztarget is not None:
+                dets, target, zoomed = zdets, ztarget, True
         if target is None:
             return PerceptionResult(
                 item, dets, None, None, np.zeros(img.shape[:2], bool), "none", clk.done()
             )
-        return self._segment(img, item, dets, target, depth, clk)
+        res = self._segment(img, item, dets, target, depth, clk)
+        return replace(res, zoomed=True) if zoomed else res
 
     def segment(
         self, rgb: np.ndarray, box: Any, *, depth: np.ndarray | None = None

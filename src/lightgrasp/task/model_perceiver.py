@@ -2,7 +2,7 @@
 (``--perception model``): the item's best detection above the threshold, its mask from
 the configured pipeline, the other objects' masks as obstacles.
 
-    perceiver = ModelPerceiver.from_task_config(task_cfg)  # two-stage-crop, models/
+    perceiver = ModelPerceiver.from_task_config(task_cfg)  # perception.pipeline, models/
     obs = perceiver.observe(frame, "tomato_soup_can")
 """
 
@@ -14,7 +14,6 @@ from lightgrasp.config.task import TaskConfig
 from lightgrasp.hardware.protocols import Frame
 from lightgrasp.perception.models.prompt import MaskLimits, MaskRejectedError
 from lightgrasp.perception.pipeline import (
-    DEFAULT_PIPELINE,
     PerceptionPipeline,
     PerceptionResult,
     PipelineConfig,
@@ -36,15 +35,16 @@ class ModelPerceiver:
         cls,
         task_cfg: TaskConfig,
         *,
-        pipeline: str = DEFAULT_PIPELINE,
+        pipeline: str | None = None,
         models_dir: str | Path | None = None,
         threads: int = 2,
     ) -> ModelPerceiver:
         """Thresholds and the minimum mask size from the task configuration. Missing model
-        files raise :class:`~lightgrasp.errors.ModelNotInstalledError`."""
+        files raise :class:`~lightgrasp.errors.ModelNotInstalledError`. ``pipeline``
+        overrides the configuration's ``perception.pipeline``."""
         p = task_cfg.perception
         cfg = PipelineConfig(
-            pipeline=pipeline,
+            pipeline=pipeline or p.pipeline,
             models_dir=Path(models_dir) if models_dir is not None else None,
             detector_confidence=p.detector_confidence,
             segmenter_confidence=p.segmenter_confidence,

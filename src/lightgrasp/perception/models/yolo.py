@@ -65,6 +65,7 @@ class _YoloModel:
             raise InputError(f"max_det must be >= 1, got {max_det}")
         self.max_det = int(max_det)
         self.agnostic = bool(agnostic)
+        self.path = Path(path)
         self.session: Any
         self.session, self.info = open_session(
             path,

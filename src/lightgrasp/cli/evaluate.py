@@ -1,0 +1,89 @@
+"""``lightgrasp evaluate``: mask IoU of the runtime perception on a rendered split.
+
+    lightgrasp evaluate --data DIR [--split test] [--pipeline P ...] [--prompt gt|detector]
+                        [--limit N] [--models DIR] [--json] [--out FILE.json]
+
+For each labelled item of each frame, the mask the ONNX pipeline gives is compared with
+the exact instance mask (see :mod:`lightgrasp.data.evaluate`). ``--prompt gt`` prompts
+the segmenter with the true box (the segmenter alone); ``detector`` runs the task's
+whole path (detector box of the item's class, then the mask).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from lightgrasp.errors import InputError
+
+
+def register(subparsers: Any) -> None:
+    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PIPELINES
+
+    p = subparsers.add_parser(
+        "evaluate",
+        help="mask IoU of the ONNX perception against a dataset split's true masks",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--data", required=True, type=Path, help="dataset folder")
+    p.add_argument("--split", choices=("train", "val", "test"), default="test")
+    p.add_argument(
+        "--pipeline", action="append", choices=PIPELINES, default=None,
+        help=f"pipeline(s) to score (repeatable; default {DEFAULT_PIPELINE})",
+    )  # fmt: skip
+    p.add_argument("--prompt", choices=("gt", "detector"), default="gt")
+    p.add_argument("--limit", type=int, default=None, help="first N frames only")
+    p.add_argument("--models", type=Path, default=None, help="directory of the ONNX models")
+    p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--out", type=Path, default=None, help="also write the JSON here")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from lightgrasp.bench.progress import progress_bar
+    from lightgrasp.data.evaluate import evaluate_masks
+    from lightgrasp.io import atomic_write_text
+    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PerceptionPipeline, PipelineConfig
+
+    if not args.data.is_dir():
+        raise InputError(f"--data {args.data} is not a folder")
+    if args.limit is not None and args.limit < 1:
+        raise InputError(f"--limit must be >= 1, got {args.limit}")
+    results: dict[str, Any] = {}
+    for name in args.pipeline or [DEFAULT_PIPELINE]:
+        if name == "one-stage" and args.prompt == "gt":
+            raise InputError("the one-stage pipeline has no prompt: use --prompt detector")
+        pipe = PerceptionPipeline.from_config(
+            PipelineConfig(pipeline=name, models_dir=args.models, threads=args.threads)
+        )
+        total = len(list((args.data / "images" / args.split).glob(f"{args.split}_*.png")))
+        total = min(total, args.limit) if args.limit else total
+        with progress_bar(max(total, 1), f"evaluate {name}", enabled=not args.quiet) as bar:
+            summary, _ = evaluate_masks(
+                pipe, args.data, args.split, args.prompt, limit=args.limit,
+                on_frame=lambda i, n: bar.advance(),
+            )  # fmt: skip
+        results[name] = summary
+    text = json.dumps(results, indent=2)
+    if args.out is not None:
+        atomic_write_text(args.out, text + "\n")
+    if args.json:
+        print(text)
+        return 0
+    print(f"mask IoU on {args.data}/{args.split}, prompt {args.prompt}")
+    print(f"{'pipeline':<20}{'items':>7}{'median':>8}{'mean':>7}{'p10':>7}{'>=0.9':>7}"
+          f"{'missed':>8}{'rejected':>9}")
+    for name, s in results.items():
+        print(
+            f"{name:<20}{s['items']:>7}{s.get('iou_median', 0):>8.3f}{s.get('iou_mean', 0):>7.3f}"
+            f"{s.get('iou_p10', 0):>7.3f}{s.get('at_least_0.9', 0):>7.0%}"
+            f"{s.get('missed', 0):>8}{s.get('rejected', 0):>9}"
+        )
+        views = ", ".join(f"{k} {v:.3f}" for k, v in s.get("per_view_median", {}).items())
+        print(f"{'':<20}median by view: {views}")
+    return 0
