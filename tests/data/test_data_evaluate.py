@@ -83,3 +83,38 @@ def test_evaluate_masks_on_a_dataset(tmp_path: Path) -> None:
     one.pipeline = "one-stage"
     with pytest.raises(InputError, match="no prompt"):
         evaluate_masks(one, tmp_path, "test", "gt")
+
+
+def test_map_is_one_for_perfect_boxes_and_drops_with_misses() -> None:
+    from lightgrasp.data.evaluate import detection_map, match_detections
+
+    gt = np.array([[0, 0, 10, 10], [20, 20, 40, 40], [50, 0, 60, 30]], float)
+    gc = np.array([0, 1, 1])
+    tp = match_detections(gt, gc, gt, gc)
+    assert tp.all()
+    r = detection_map(tp, np.array([0.9, 0.8, 0.7]), gc, gc, nc=3)
+    # 0.995, not 1: the envelope drops to 0 at recall 1 (Ultralytics' figure too)
+    assert r["map50"] == pytest.approx(0.995) and r["map50_95"] == pytest.approx(0.995)
+    assert r["classes"] == 2
+    # a low-confidence false positive after the true ones does not lower AP
+    pred = np.vstack([gt, [[100, 100, 120, 120]]])
+    pc = np.array([0, 1, 1, 1])
+    tp = match_detections(pred, pc, gt, gc)
+    assert tp[:, 0].tolist() == [True, True, True, False]
+    r = detection_map(tp, np.array([0.9, 0.8, 0.7, 0.1]), pc, gc, nc=3)
+    assert r["map50"] == pytest.approx(0.995)
+    # the wrong class never matches; a duplicate is a false positive
+    tp = match_detections(gt[:1], np.array([1]), gt[:1], np.array([0]))
+    assert not tp.any()
+    dup = match_detections(np.vstack([gt[:1], gt[:1]]), np.array([0, 0]), gt[:1], np.array([0]))
+    assert dup[:, 0].tolist() == [True, False]
+    # one of class 1's two boxes missed: recall stops at 0.5 with precision 1; the
+    # envelope is then interpolated linearly to (1, 0), so AP 0.75 (Ultralytics' rule)
+    tp = match_detections(gt[:2], gc[:2], gt, gc)
+    r = detection_map(tp, np.array([0.9, 0.8]), gc[:2], gc, nc=3)
+    assert r["per_class_map50"][1] == pytest.approx(0.75, abs=0.01)
+    assert r["per_class_map50"][0] == pytest.approx(0.995)
+    # a box shifted to IoU ~0.68 counts at 0.5..0.65 only
+    shifted = np.array([[0, 0, 10, 10]], float) + [2, 0, 2, 0]
+    tp = match_detections(shifted, np.array([0]), gt[:1], np.array([0]))
+    assert tp[0].tolist() == [True] * 4 + [False] * 6

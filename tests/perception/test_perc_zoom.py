@@ -99,3 +99,32 @@ def test_crop_pipeline_prefers_the_crop_segmenter(tmp_path: Path) -> None:
     assert model_paths("two-stage-full", tmp_path)["segmenter"] == crop
     with pytest.raises(Exception, match="unknown pipeline"):
         model_paths("three-stage", tmp_path)
+
+
+def test_always_mode_merges_both_passes() -> None:
+    p = PerceptionPipeline(
+        "detector+fallback",
+        detector=_StubDetector("water_bottle", (192, 320)),
+        detector_zoom=_StubDetector("soup_can", (384, 672)),
+        zoom_mode="always",
+    )
+    r = p.run(RGB, "soup_can")
+    assert p.detector.calls == 1 and p.detector_zoom.calls == 1
+    assert sorted(r.detections.names) == ["soup_can", "water_bottle"]
+    assert r.detections.names[r.target] == "soup_can"
+    # the same box from both passes is one detection after the merge
+    same = p.merge_scales(*(_StubDetector("soup_can", (1, 1)).postprocess(0, 0, (0, 0)),) * 2)
+    assert len(same) == 1
+    with pytest.raises(Exception, match="zoom_mode"):
+        PipelineConfig(zoom_mode="sometimes")
+
+
+def test_detections_concat_keeps_names_and_masks() -> None:
+    a = Detections(np.array([[0, 0, 5, 5]], np.float32), np.array([0.9]), np.array([0]),
+                   np.ones((1, 4, 4), bool), NAMES)  # fmt: skip
+    both = Detections.concat([a, a])
+    assert len(both) == 2 and both.masks is not None and both.masks.shape == (2, 4, 4)
+    no_masks = Detections.concat([a, Detections.empty(NAMES)])
+    assert len(no_masks) == 1 and no_masks.masks is None
+    with pytest.raises(Exception, match="class names"):
+        Detections.concat([a, Detections.empty(("other",))])

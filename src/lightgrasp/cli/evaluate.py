@@ -2,11 +2,14 @@
 
     lightgrasp evaluate --data DIR [--split test] [--pipeline P ...] [--prompt gt|detector]
                         [--limit N] [--models DIR] [--json] [--out FILE.json]
+    lightgrasp evaluate --data DIR --boxes [...]
 
 For each labelled item of each frame, the mask the ONNX pipeline gives is compared with
 the exact instance mask (see :mod:`lightgrasp.data.evaluate`). ``--prompt gt`` prompts
 the segmenter with the true box (the segmenter alone); ``detector`` runs the task's
-whole path (detector box of the item's class, then the mask).
+whole path (detector box of the item's class, then the mask). ``--boxes`` scores the
+detector instead: box mAP50 and mAP50-95 (COCO-style, confidence 0.001) at its own input
+size, at the zoom size (384x672) and with both passes merged (the two-scale detector).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ def register(subparsers: Any) -> None:
         help=f"pipeline(s) to score (repeatable; default {DEFAULT_PIPELINE})",
     )  # fmt: skip
     p.add_argument("--prompt", choices=("gt", "detector"), default="gt")
+    p.add_argument("--boxes", action="store_true", help="score the detector's boxes (mAP)")
     p.add_argument("--limit", type=int, default=None, help="first N frames only")
     p.add_argument("--models", type=Path, default=None, help="directory of the ONNX models")
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
@@ -54,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--data {args.data} is not a folder")
     if args.limit is not None and args.limit < 1:
         raise InputError(f"--limit must be >= 1, got {args.limit}")
+    if args.boxes:
+        return _run_boxes(args)
     results: dict[str, Any] = {}
     for name in args.pipeline or [DEFAULT_PIPELINE]:
         if name == "one-stage" and args.prompt == "gt":
@@ -86,4 +92,36 @@ def run(args: argparse.Namespace) -> int:
         )
         views = ", ".join(f"{k} {v:.3f}" for k, v in s.get("per_view_median", {}).items())
         print(f"{'':<20}median by view: {views}")
+    return 0
+
+
+def _run_boxes(args: argparse.Namespace) -> int:
+    from lightgrasp.bench.progress import progress_bar
+    from lightgrasp.data.evaluate import evaluate_boxes
+    from lightgrasp.io import atomic_write_text
+    from lightgrasp.perception.models.files import require_models
+
+    path = require_models("detector+fallback", args.models)["detector"]
+    total = len(list((args.data / "images" / args.split).glob(f"{args.split}_*.png")))
+    total = min(total, args.limit) if args.limit else total
+    with progress_bar(max(total, 1), "evaluate boxes", enabled=not args.quiet) as bar:
+        out = evaluate_boxes(
+            path, args.data, args.split, threads=args.threads, limit=args.limit,
+            on_frame=lambda i, n: bar.advance(),
+        )  # fmt: skip
+    out["model"] = path.name
+    text = json.dumps(out, indent=2)
+    if args.out is not None:
+        atomic_write_text(args.out, text + "\n")
+    if args.json:
+        print(text)
+        return 0
+    print(f"box mAP of {path.name} on {args.data}/{args.split}: {out['frames']} frames, "
+          f"{out['labels']} labels")
+    for k in ("native", "zoom", "two-scale"):
+        if k in out:
+            size = {"native": out["input_size"], "zoom": out.get("zoom_size")}.get(k)
+            what = f"{size[0]}x{size[1]}" if size else "both, NMS-merged"
+            print(f"  {k:<10} ({what}): mAP50 {out[k]['map50']:.3f}, "
+                  f"mAP50-95 {out[k]['map50_95']:.3f}")
     return 0

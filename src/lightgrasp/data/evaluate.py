@@ -1,5 +1,6 @@
-"""Mask quality of the runtime perception (ONNX) on a rendered split, against the exact
-instance masks (``DIR/instances``: holes and occlusion included, unlike YOLO polygons).
+"""Quality of the runtime perception (ONNX) on a rendered split: masks against the exact
+instance masks (``DIR/instances``: holes and occlusion included, unlike YOLO polygons),
+and the detector's box mAP (:func:`evaluate_boxes`, one and two scales).
 
 Two ways to prompt, per labelled item of every frame:
 
@@ -155,3 +156,153 @@ def evaluate_masks(
     summary = summarise(samples)
     summary.update({"split": split, "prompt": prompt, "frames": len(stems)})
     return summary, samples
+
+
+# ----------------------------------------------------------------- detection mAP
+
+IOU_THRESHOLDS = np.linspace(0.5, 0.95, 10)
+
+
+def average_precision(recall: np.ndarray, precision: np.ndarray) -> float:
+    """Area under the precision envelope, 101-point interpolation, trapezoids, as
+    Ultralytics computes it (so a perfect detector scores 0.995, as there)."""
+    r = np.concatenate(([0.0], recall, [1.0]))
+    p = np.concatenate(([1.0], precision, [0.0]))
+    p = np.flip(np.maximum.accumulate(np.flip(p)))
+    x = np.linspace(0, 1, 101)
+    return float(np.trapezoid(np.interp(x, r, p), x))
+
+
+def match_detections(
+    pred_xyxy: np.ndarray, pred_cls: np.ndarray, gt_xyxy: np.ndarray, gt_cls: np.ndarray
+) -> np.ndarray:
+    """(N, 10) bool: prediction i is a true positive at each IoU threshold (greedy by
+    IoU, one ground truth per prediction, classes must agree), as Ultralytics matches."""
+    from lightgrasp.perception.detections import box_iou
+
+    tp = np.zeros((len(pred_xyxy), len(IOU_THRESHOLDS)), bool)
+    if len(pred_xyxy) == 0 or len(gt_xyxy) == 0:
+        return tp
+    iou_m = box_iou(gt_xyxy, pred_xyxy) * (gt_cls[:, None] == pred_cls[None, :])
+    for k, t in enumerate(IOU_THRESHOLDS):
+        g, p = np.nonzero(iou_m >= t)
+        if not len(g):
+            continue
+        order = np.argsort(-iou_m[g, p], kind="stable")
+        g, p = g[order], p[order]
+        _, first_p = np.unique(p, return_index=True)
+        g, p = g[first_p], p[first_p]
+        order = np.argsort(-iou_m[g, p], kind="stable")
+        g, p = g[order], p[order]
+        _, first_g = np.unique(g, return_index=True)
+        tp[p[first_g], k] = True
+    return tp
+
+
+def detection_map(
+    tp: np.ndarray, conf: np.ndarray, pred_cls: np.ndarray, gt_cls: np.ndarray, nc: int
+) -> dict[str, Any]:
+    """mAP50 and mAP50-95 over the classes present in the ground truth."""
+    order = np.argsort(-conf, kind="stable")
+    tp, conf, pred_cls = tp[order], conf[order], pred_cls[order]
+    aps = np.zeros((nc, len(IOU_THRESHOLDS)))
+    present = []
+    for c in range(nc):
+        n_gt = int(np.sum(gt_cls == c))
+        if n_gt == 0:
+            continue
+        present.append(c)
+        sel = pred_cls == c
+        if not sel.any():
+            continue
+        tpc = np.cumsum(tp[sel], axis=0)
+        fpc = np.cumsum(~tp[sel], axis=0)
+        recall = tpc / n_gt
+        precision = tpc / (tpc + fpc)
+        for k in range(len(IOU_THRESHOLDS)):
+            aps[c, k] = average_precision(recall[:, k], precision[:, k])
+    if not present:
+        return {"map50": 0.0, "map50_95": 0.0, "classes": 0}
+    a = aps[present]
+    return {
+        "map50": float(a[:, 0].mean()),
+        "map50_95": float(a.mean()),
+        "classes": len(present),
+        "per_class_map50": {int(c): float(aps[c, 0]) for c in present},
+    }
+
+
+def gt_boxes(inst: np.ndarray, meta: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """True tight boxes (xyxy) and class ids of the labelled items of a frame."""
+    boxes, cls = [], []
+    for j, lab in enumerate(meta.get("labels", []), 1):
+        m = inst == j
+        if m.any():
+            boxes.append(_tight_box(m))
+            cls.append(int(lab["class"]))
+    return np.array(boxes, float).reshape(-1, 4), np.array(cls, np.int64)
+
+
+def evaluate_boxes(
+    detector_path: Path,
+    data: Path,
+    split: str = "test",
+    *,
+    zoom_size: tuple[int, int] = (384, 672),
+    iou: float = 0.7,
+    threads: int = 2,
+    limit: int | None = None,
+    on_frame: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
+    """Box mAP50 / mAP50-95 of the runtime detector (onnxruntime, confidence 0.001 as
+    for any mAP) at its own input size, at ``zoom_size`` (a dynamic model only) and
+    both passes merged by class-wise NMS (the two-scale detector)."""
+    from lightgrasp.perception.detections import Detections
+    from lightgrasp.perception.models.decode import nms
+    from lightgrasp.perception.models.yolo import YoloDetector
+
+    native = YoloDetector(detector_path, confidence=0.001, max_det=300, iou=iou, threads=threads)
+    passes = {"native": native}
+    if native.info.input_shape[2] is None and tuple(zoom_size) != tuple(native.input_size):
+        passes["zoom"] = YoloDetector(
+            detector_path, confidence=0.001, max_det=300, iou=iou, threads=threads,
+            input_size=tuple(zoom_size),
+        )  # fmt: skip
+    acc: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {k: [] for k in passes}
+    if "zoom" in passes:
+        acc["two-scale"] = []
+    gts: list[np.ndarray] = []
+    stems = frame_stems(data, split, limit)
+    for i, stem in enumerate(stems):
+        rgb, inst, meta = load_frame(data, split, stem)
+        gb, gc = gt_boxes(inst, meta)
+        gts.append(gc)
+        outs = {k: m(rgb) for k, m in passes.items()}
+        if "zoom" in outs:
+            both = Detections.concat([outs["native"], outs["zoom"]])
+            keep = nms(both.xyxy, both.confidence, iou, both.class_id, 300)
+            outs["two-scale"] = both[np.asarray(keep, np.int64)]
+        for k, d in outs.items():
+            acc[k].append((match_detections(d.xyxy, d.class_id, gb, gc), d.confidence, d.class_id))
+        if on_frame is not None:
+            on_frame(i + 1, len(stems))
+    g = np.concatenate(gts) if gts else np.zeros(0, np.int64)
+    nc = len(native.class_names)
+    out: dict[str, Any] = {
+        "split": split,
+        "frames": len(stems),
+        "labels": int(len(g)),
+        "input_size": list(native.input_size),
+    }
+    if "zoom" in passes:
+        out["zoom_size"] = list(zoom_size)
+    for k, v in acc.items():
+        tp = np.concatenate([a[0] for a in v]) if v else np.zeros((0, 10), bool)
+        conf = np.concatenate([a[1] for a in v]) if v else np.zeros(0)
+        cls = np.concatenate([a[2] for a in v]) if v else np.zeros(0, np.int64)
+        r = detection_map(tp, conf, cls, g, nc)
+        r["per_class_map50"] = {
+            native.class_names[c]: round(x, 4) for c, x in r.get("per_class_map50", {}).items()
+        }
+        out[k] = r
+    return out

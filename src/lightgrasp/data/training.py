@@ -351,6 +351,8 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
         record["test"] = evaluate(ul, weights, data_yaml, opts)
         if opts.export and opts.model in ("seg", "seg-crops"):
             record["runtime_mask_iou"] = runtime_mask_iou(Path(record["onnx"]), data_yaml, opts)
+        if opts.export and opts.model == "det":
+            record["runtime_boxes"] = runtime_boxes(Path(record["onnx"]), data_yaml, opts)
     write_model_card(opts, record, dataset_summary(data_yaml))
     return record
 
@@ -443,6 +445,17 @@ def runtime_mask_iou(onnx: Path, data_yaml: Path, opts: TrainOptions) -> dict[st
     return dict(summary, pipeline=name)
 
 
+def runtime_boxes(onnx: Path, data_yaml: Path, opts: TrainOptions) -> dict[str, Any]:
+    """The exported detector through onnxruntime on the test split: box mAP at its own
+    size, at the zoom size and both merged (:func:`lightgrasp.data.evaluate.evaluate_boxes`)."""
+    from lightgrasp.data.evaluate import evaluate_boxes
+
+    root = data_yaml.parent.parent
+    if not (root / "instances" / "test").is_dir():
+        return {}
+    return evaluate_boxes(onnx, root, "test", threads=opts.threads)
+
+
 def _names(data_yaml: Path) -> list[str]:
     import yaml
 
@@ -529,6 +542,17 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
             f"| test mAP50 (mask) | {metric('mask_map50')} |",
             f"| test mAP50-95 (mask) | {metric('mask_map50_95')} |",
         ]
+    boxes = record.get("runtime_boxes") or {}
+    for key, what in (
+        ("native", "one pass at the input size"),
+        ("zoom", "one pass at 384x672"),
+        ("two-scale", "both passes, NMS-merged"),
+    ):
+        if key in boxes:
+            lines.append(
+                f"| runtime test mAP50 / mAP50-95 (ONNX, {what}) | "
+                f"{boxes[key]['map50']:.3f} / {boxes[key]['map50_95']:.3f} |"
+            )
     runtime = record.get("runtime_mask_iou")
     if runtime:
         lines.append(

@@ -138,6 +138,24 @@ class Detections:
         """Highest confidence first."""
         return self[np.argsort(-self.confidence, kind="stable")]
 
+    @classmethod
+    def concat(cls, parts: Sequence[Detections]) -> Detections:
+        """One set of the detections of ``parts`` (same class names; masks only when
+        every part has them)."""
+        if not parts:
+            raise InputError("Detections.concat needs at least one part")
+        names = parts[0].class_names
+        if any(p.class_names != names for p in parts):
+            raise InputError("Detections.concat: the parts have different class names")
+        with_masks = all(p.masks is not None for p in parts)
+        return cls(
+            np.concatenate([p.xyxy for p in parts]),
+            np.concatenate([p.confidence for p in parts]),
+            np.concatenate([p.class_id for p in parts]),
+            np.concatenate([p.masks for p in parts]) if with_masks else None,  # type: ignore[misc]
+            names,
+        )
+
     def best(self, name: str | None = None) -> int | None:
         """Index of the most confident detection (of class ``name``), or None."""
         keep = np.ones(len(self), bool) if name is None else self.class_id == self.class_index(name)

@@ -50,6 +50,7 @@ __all__ = [
     "PerceptionResult",
     "PipelineConfig",
 ]
+ZOOM_MODES = ("on-miss", "always")
 STAGES = ("preprocess", "detector", "postprocess", "segmenter", "prompt", "fallback")
 
 
@@ -62,10 +63,13 @@ class PipelineConfig:
     iou: float = 0.7
     crop_margin: float = 0.25
     crop_max_zoom: float = 1.0
-    # A second detector pass at this (H, W) when the item is not found at the model's own
-    # size (far views: items a few pixels wide at 192x320). Needs a dynamic-shape ONNX
-    # (`lightgrasp train` exports one); None or a static model: no second pass.
+    # A second detector pass at this (H, W) (far views: items a few pixels wide at
+    # 192x320). Needs a dynamic-shape ONNX (`lightgrasp train` exports one); None or a
+    # static model: no second pass. zoom_mode "on-miss": only when the item is not found
+    # at the model's own size; "always": both passes every frame, merged by class-wise NMS
+    # (the two-scale detector: more accurate, slower).
     zoom_size: tuple[int, int] | None = (384, 672)
+    zoom_mode: str = "on-miss"
     fallback: str = "auto"
     threads: int = 2
     limits: MaskLimits = field(default_factory=MaskLimits)
@@ -74,6 +78,8 @@ class PipelineConfig:
 
     def __post_init__(self) -> None:
         check_pipeline(self.pipeline)
+        if self.zoom_mode not in ZOOM_MODES:
+            raise InputError(f"zoom_mode must be one of {ZOOM_MODES}, got {self.zoom_mode!r}")
         if self.fallback not in FALLBACKS:
             raise InputError(f"fallback must be one of {FALLBACKS}, got {self.fallback!r}")
 
@@ -144,6 +150,7 @@ class PerceptionPipeline:
         segmenter: Any = None,
         one_stage: Any = None,
         detector_zoom: Any = None,
+        zoom_mode: str = "on-miss",
         crop_margin: float = 0.25,
         crop_max_zoom: float = 1.0,
         fallback: str = "auto",
@@ -161,6 +168,10 @@ class PerceptionPipeline:
                 raise InputError(f"the {pipeline} pipeline needs a {role} model")
         self.detector, self.segmenter, self.one_stage = detector, segmenter, one_stage
         self.detector_zoom = detector_zoom
+        if zoom_mode not in ZOOM_MODES:
+            raise InputError(f"zoom_mode must be one of {ZOOM_MODES}, got {zoom_mode!r}")
+        self.zoom_mode = zoom_mode
+        self.iou = 0.7
         self.crop_margin = float(crop_margin)
         if not crop_max_zoom > 0:
             raise InputError(f"crop_max_zoom must be > 0, got {crop_max_zoom}")
@@ -197,8 +208,9 @@ class PerceptionPipeline:
             models["one_stage"] = YoloSegmenter(
                 paths["one-stage"], confidence=c.detector_confidence, **kw
             )
-        return cls(
+        pipe = cls(
             c.pipeline,
+            zoom_mode=c.zoom_mode,
             crop_margin=c.crop_margin,
             crop_max_zoom=c.crop_max_zoom,
             fallback=c.fallback,
@@ -207,6 +219,8 @@ class PerceptionPipeline:
             max_depth=c.max_depth,
             **models,
         )
+        pipe.iou = c.iou
+        return pipe
 
     @property
     def class_names(self) -> tuple[str, ...]:
@@ -246,7 +260,12 @@ class PerceptionPipeline:
         dets = self._forward(self.one_stage if one else self.detector, img, clk, "detector")
         target = None if item is None else dets.best(item)
         zoomed = False
-        if target is None and item is not None and self.detector_zoom is not None and not one:
+        zoom = self.detector_zoom is not None and not one
+        if zoom and self.zoom_mode == "always":
+            dets = self.merge_scales(dets, self._forward(self.detector_zoom, img, clk, "detector"))
+            target = None if item is None else dets.best(item)
+            clk.lap("postprocess")
+        elif zoom and target is None and item is not None:
             zdets = self._forward(self.detector_zoom, img, clk, "detector")
             ztarget = zdets.best(item)
             if ztarget is not None:
@@ -257,6 +276,14 @@ class PerceptionPipeline:
             )
         res = self._segment(img, item, dets, target, depth, clk)
         return replace(res, zoomed=True) if zoomed else res
+
+    def merge_scales(self, a: Detections, b: Detections) -> Detections:
+        """The detections of two passes as one set: class-wise NMS at the model's IoU."""
+        from lightgrasp.perception.models.decode import nms
+
+        both = Detections.concat([a, b])
+        keep = nms(both.xyxy, both.confidence, self.iou, both.class_id)
+        return both[np.sort(np.asarray(keep, dtype=np.int64))]
 
     def segment(
         self, rgb: np.ndarray, box: Any, *, depth: np.ndarray | None = None
