@@ -8,6 +8,12 @@ perception:
   # (no segmentation model: depth discontinuity / GrabCut inside the box)
   pipeline: two-stage-crop
   detector_confidence: 0.7      # paper: YOLO11n threshold
+  # The far view (from ~1.5 m, before the base alignment) only locates the item to drive
+  # to it; the near view after the alignment detects it again at detector_confidence and
+  # gives the grasp. Small items at 1.5 m (a lying toothpaste box: ~40 x 12 px) score
+  # 0.4-0.7 with the shipped detector, so the coarse view accepts 0.5 (ours; the paper
+  # uses one threshold).
+  far_detector_confidence: 0.5
   segmenter_confidence: 0.6     # paper: FastSAM threshold
   posture_method: depth         # depth (ours) | paper (centroid-enhanced point distance)
   min_mask_pixels: 60           # smaller masks count as "not detected" (egg at 1.1 m: ~135 px)
@@ -30,4 +36,8 @@ motion:
   settle_s: 0.3
 retries:
   detection_attempts: 2         # fallback 2: re-position and retry
+  # A far view that misses the item re-positions 0.15 m sideways (alternating) and this
+  # much closer to the shelf per retry: from 1.5 m a 6 cm item is ~13 px wide, from
+  # 1.1 m ~18 px (the near view after the alignment is at ~0.7 m).
+  far_retry_approach_m: 0.4
   value_retries: 1              # fallback 4: one automated retry, then critical_error

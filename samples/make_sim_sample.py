@@ -6,7 +6,8 @@ Takes two of the frames ``lightgrasp perf`` renders (scene seed 0, level 1): the
 view from the start pose and the aligned near view of the sparkling can, and writes, per
 view, ``sim_<view>_rgb.png``, ``sim_<view>_depth.npy`` (float32 metres, NaN invalid)
 and ``sim_<view>_camera.json`` (intrinsics + cam2base, the format ``lightgrasp detect
---camera`` reads). These are what the trained models see in the benchmark, unlike
+--camera`` reads) and ``sim_<view>_<item>_mask.png`` (the item's true mask from the
+segmentation render, 255 = item). These are what the trained models see in the benchmark, unlike
 ``shelf_rgb.png`` (a hand-built scene of plain shapes for the geometry commands).
 """
 
@@ -38,6 +39,8 @@ def main() -> None:
             "OpenCV optical frame -> arm base frame (UR pose, m + rotvec)",
         }
         (HERE / f"sim_{view}_camera.json").write_text(json.dumps(cam, indent=2) + "\n")
+        gt = (fr["gt"][i] == fr["gt_target"][i]).astype(np.uint8) * 255
+        cv2.imwrite(str(HERE / f"sim_{view}_{fr['item'][i]}_mask.png"), gt)
         print(f"wrote sim_{view}_* ({fr['item'][i]})")
 
 

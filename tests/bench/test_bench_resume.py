@@ -18,6 +18,8 @@ ARGS = [
     "2",
     "--seed",
     "5",
+    "--perception",
+    "oracle",
     "--no-progress",
 ]
 

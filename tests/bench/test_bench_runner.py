@@ -98,6 +98,8 @@ def test_level1_benchmark_five_trials_is_perfect(tmp_path) -> None:
                 "5",
                 "--seed",
                 "11",
+                "--perception",
+                "oracle",
                 "--out",
                 str(tmp_path),
                 "--no-progress",

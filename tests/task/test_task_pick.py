@@ -66,6 +66,12 @@ def test_absent_item_is_reported_after_repositioning(make_rig) -> None:
     assert res.outcome is Outcome.ITEM_ABSENT
     assert "not found after 2 views" in res.reason
     assert len(rig.log.of_kind("fallback")) == 2
+    # the far-view retry moved sideways and closer to the shelf (the base faces +x)
+    goals = [e["goal"] for e in rig.log.of_kind("base") if e.get("command") == "move_to"]
+    approach = rig.task.cfg.retries.far_retry_approach_m
+    assert approach > 0 and len(goals) >= 1
+    first = np.asarray(goals[0][:2])
+    assert np.allclose(first - [0.5, 0.0], [approach, 0.15], atol=0.02), goals
 
 
 def test_upright_tool_rotation_is_the_design_frame() -> None:

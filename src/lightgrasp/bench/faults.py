@@ -121,12 +121,14 @@ def _item_occluded(world: Any, task: Any, item: str) -> None:
 class _LowConfidence:
     """Wraps a perceiver: every detection comes back below the detector threshold."""
 
-    def __init__(self, inner: Perceiver, confidence: float = 0.5) -> None:
+    def __init__(self, inner: Perceiver, confidence: float = 0.4) -> None:
         self.inner, self.confidence = inner, confidence
         self.name = f"{inner.name}+low-confidence"
 
-    def observe(self, frame: Frame, item: str) -> ItemObservation:
-        obs = self.inner.observe(frame, item)
+    def observe(
+        self, frame: Frame, item: str, *, min_confidence: float | None = None
+    ) -> ItemObservation:
+        obs = self.inner.observe(frame, item, min_confidence=min_confidence)
         return dataclasses.replace(obs, confidence=self.confidence)
 
 

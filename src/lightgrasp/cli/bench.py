@@ -23,10 +23,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="base seed (default: 0)")
     p.add_argument(
         "--perception",
-        default="oracle",
+        default=None,
         choices=("oracle", "model"),
-        help="oracle: ground-truth masks from the simulator; model: detector + "
-        "segmenter (default: oracle)",
+        help="model: the shipped ONNX detector + segmenter on the rendered frames "
+        "(default); oracle: ground-truth masks from the simulator's segmentation render "
+        "(the default of --faults)",
     )
     p.add_argument(
         "--pipeline",
@@ -112,6 +113,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--items needs exactly one --level")
     if args.faults is not None:
         return _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue)
+    if args.perception is None:
+        args.perception = "model"
     if args.perception == "model":  # check the model files before building anything
         from lightgrasp.errors import ModelNotInstalledError
         from lightgrasp.perception.models.files import require_models
@@ -181,8 +184,9 @@ def _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue) -> int:
     from lightgrasp.bench.faults import parse_faults, run_fault_campaign
 
     faults = parse_faults(args.faults)
-    if args.perception != "oracle":
+    if args.perception not in (None, "oracle"):
         raise InputError("--faults runs with --perception oracle")
+    args.perception = "oracle"
     results = run_fault_campaign(
         faults,
         levels=levels,

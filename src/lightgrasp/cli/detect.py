@@ -151,6 +151,7 @@ def _result_dict(res: Any, args: argparse.Namespace) -> dict[str, Any]:
         "confidence": round(res.confidence, 4),
         "box_xyxy": None if res.box is None else [round(v, 1) for v in res.box],
         "mask_method": res.method,
+        "zoomed": bool(res.zoomed),
         "mask_pixels": None if res.mask is None else int(res.mask.sum()),
         "mask_check": None if res.check is None else {
             k: round(float(v), 4) for k, v in vars(res.check).items()

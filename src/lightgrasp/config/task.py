@@ -19,6 +19,7 @@ class TaskPerceptionConfig:
     posture_method: str
     min_mask_pixels: int
     pipeline: str = "two-stage-crop"  # one of lightgrasp.perception.pipeline.PIPELINES
+    far_detector_confidence: float = 0.7  # the coarse far view (before the alignment)
 
 
 PIPELINE_CHOICES = ("two-stage-crop", "two-stage-full", "one-stage", "detector+fallback")
@@ -47,6 +48,7 @@ class MotionConfig:
 class RetryConfig:
     detection_attempts: int
     value_retries: int
+    far_retry_approach_m: float = 0.0  # far-view retries also move this much closer
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,7 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
         posture_method=p.string("posture_method", "depth", choices=("depth", "paper")),
         min_mask_pixels=p.integer("min_mask_pixels", 150, lo=1),
         pipeline=p.string("pipeline", "two-stage-crop", choices=PIPELINE_CHOICES),
+        far_detector_confidence=p.number("far_detector_confidence", 0.7, lo=0.0, hi=1.0),
     )
     p.done()
     a = top.section("alignment")
@@ -102,6 +105,7 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
     retries = RetryConfig(
         detection_attempts=r.integer("detection_attempts", 2, lo=1, hi=10),
         value_retries=r.integer("value_retries", 1, lo=0, hi=10),
+        far_retry_approach_m=r.number("far_retry_approach_m", 0.0, lo=0.0, hi=1.0),
     )
     r.done()
     top.done()

@@ -59,6 +59,9 @@ class PipelineConfig:
     pipeline: str = DEFAULT_PIPELINE
     models_dir: Path | None = None
     detector_confidence: float = 0.7
+    # the detectors decode down to this (<= detector_confidence) so that a caller can ask
+    # run(..., confidence=c) for a lower threshold, e.g. the task's coarse far view
+    decode_confidence: float | None = None
     segmenter_confidence: float = 0.6
     iou: float = 0.7
     crop_margin: float = 0.25
@@ -172,6 +175,7 @@ class PerceptionPipeline:
             raise InputError(f"zoom_mode must be one of {ZOOM_MODES}, got {zoom_mode!r}")
         self.zoom_mode = zoom_mode
         self.iou = 0.7
+        self.confidence: float | None = None  # detections below are dropped (None: keep all)
         self.crop_margin = float(crop_margin)
         if not crop_max_zoom > 0:
             raise InputError(f"crop_max_zoom must be > 0, got {crop_max_zoom}")
@@ -188,15 +192,16 @@ class PerceptionPipeline:
         c = cfg or PipelineConfig()
         paths = require_models(c.pipeline, c.models_dir)
         kw: dict[str, Any] = {"iou": c.iou, "threads": c.threads}
+        det_conf = min(c.detector_confidence, c.decode_confidence or c.detector_confidence)
         models: dict[str, Any] = {}
         if "detector" in paths:
-            det = YoloDetector(paths["detector"], confidence=c.detector_confidence, **kw)
+            det = YoloDetector(paths["detector"], confidence=det_conf, **kw)
             models["detector"] = det
             if c.zoom_size is not None and det.info.input_shape[2] is None:
                 if tuple(c.zoom_size) != tuple(det.input_size):
                     models["detector_zoom"] = YoloDetector(
                         paths["detector"],
-                        confidence=c.detector_confidence,
+                        confidence=det_conf,
                         input_size=tuple(c.zoom_size),
                         **kw,
                     )
@@ -206,7 +211,7 @@ class PerceptionPipeline:
             )
         if "one-stage" in paths:
             models["one_stage"] = YoloSegmenter(
-                paths["one-stage"], confidence=c.detector_confidence, **kw
+                paths["one-stage"], confidence=det_conf, **kw
             )
         pipe = cls(
             c.pipeline,
@@ -220,6 +225,7 @@ class PerceptionPipeline:
             **models,
         )
         pipe.iou = c.iou
+        pipe.confidence = c.detector_confidence
         return pipe
 
     @property
@@ -245,9 +251,16 @@ class PerceptionPipeline:
         return img
 
     def run(
-        self, rgb: np.ndarray, item: str | None = None, *, depth: np.ndarray | None = None
+        self,
+        rgb: np.ndarray,
+        item: str | None = None,
+        *,
+        depth: np.ndarray | None = None,
+        confidence: float | None = None,
     ) -> PerceptionResult:
-        """Detect (and, for ``item``, segment) in an RGB uint8 frame."""
+        """Detect (and, for ``item``, segment) in an RGB uint8 frame. ``confidence``: the
+        detection threshold of this call (default the configured one; the detectors only
+        return what they decoded, see ``PipelineConfig.decode_confidence``)."""
         if self.detector is None and self.one_stage is None:
             raise InputError("this pipeline was built without a detector: use segment()")
         clk = _Clock()
@@ -257,16 +270,22 @@ class PerceptionPipeline:
                 f"item {item!r} is not one of the model's classes: {', '.join(self.class_names)}"
             )
         one = self.pipeline == "one-stage"
-        dets = self._forward(self.one_stage if one else self.detector, img, clk, "detector")
+        conf = self.confidence if confidence is None else float(confidence)
+
+        def forward(model: Any) -> Detections:
+            d = self._forward(model, img, clk, "detector")
+            return d if conf is None else d.with_confidence(conf)
+
+        dets = forward(self.one_stage if one else self.detector)
         target = None if item is None else dets.best(item)
         zoomed = False
         zoom = self.detector_zoom is not None and not one
         if zoom and self.zoom_mode == "always":
-            dets = self.merge_scales(dets, self._forward(self.detector_zoom, img, clk, "detector"))
+            dets = self.merge_scales(dets, forward(self.detector_zoom))
             target = None if item is None else dets.best(item)
             clk.lap("postprocess")
         elif zoom and target is None and item is not None:
-            zdets = self._forward(self.detector_zoom, img, clk, "detector")
+            zdets = forward(self.detector_zoom)
             ztarget = zdets.best(item)
             if ztarget is not None:
                 dets, target, zoomed = zdets, ztarget, True

@@ -47,16 +47,20 @@ class ModelPerceiver:
             pipeline=pipeline or p.pipeline,
             models_dir=Path(models_dir) if models_dir is not None else None,
             detector_confidence=p.detector_confidence,
+            decode_confidence=min(p.detector_confidence, p.far_detector_confidence),
             segmenter_confidence=p.segmenter_confidence,
             threads=threads,
             limits=MaskLimits(min_pixels=p.min_mask_pixels),
         )
         return cls(PerceptionPipeline.from_config(cfg))
 
-    def observe(self, frame: Frame, item: str) -> ItemObservation:
+    def observe(
+        self, frame: Frame, item: str, *, min_confidence: float | None = None
+    ) -> ItemObservation:
         """The item's observation; :class:`ItemNotFoundError` when it is not detected above
-        the threshold, :class:`MaskRejectedError` when its mask fails the box check."""
-        res = self.pipeline.run(frame.rgb, item, depth=frame.depth)
+        the threshold (``min_confidence``, else the configured one),
+        :class:`MaskRejectedError` when its mask fails the box check."""
+        res = self.pipeline.run(frame.rgb, item, depth=frame.depth, confidence=min_confidence)
         self.last = res
         if res.target is None:
             seen = ", ".join(sorted(set(res.detections.names))) or "nothing"

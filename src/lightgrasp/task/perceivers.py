@@ -35,7 +35,13 @@ class ItemObservation:
 class Perceiver(Protocol):
     name: str
 
-    def observe(self, frame: Frame, item: str) -> ItemObservation: ...
+    def observe(
+        self, frame: Frame, item: str, *, min_confidence: float | None = None
+    ) -> ItemObservation:
+        """The item in the frame. ``min_confidence``: a detection threshold for this call
+        when it differs from the configured one (the task's coarse far view); perceivers
+        without confidences ignore it."""
+        ...
 
 
 def box_of(mask: np.ndarray) -> tuple[float, float, float, float]:
@@ -51,7 +57,9 @@ class OraclePerceiver:
     def __init__(self, *, min_pixels: int = 150) -> None:
         self.min_pixels = int(min_pixels)
 
-    def observe(self, frame: Frame, item: str) -> ItemObservation:
+    def observe(
+        self, frame: Frame, item: str, *, min_confidence: float | None = None
+    ) -> ItemObservation:
         gt = frame.ground_truth
         if gt is None:
             raise PerceptionError("oracle perception needs simulator ground truth in the frame")

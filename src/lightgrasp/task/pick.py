@@ -153,11 +153,15 @@ class PickAndPlace:
             return frame
         raise TaskFault(Outcome.CAMERA_FAULT, "no camera sensor available: maintenance required")
 
-    def _detect(self, result: AttemptResult, item: str) -> Detection:
+    def _detect(self, result: AttemptResult, item: str, *, coarse: bool = False) -> Detection:
+        """One detection; ``coarse`` (the far view) uses ``far_detector_confidence``."""
         frame = self._capture(result)
         t0 = time.perf_counter()
-        obs = self.perceiver.observe(frame, item)
-        threshold = self.cfg.perception.detector_confidence
+        p = self.cfg.perception
+        threshold = p.far_detector_confidence if coarse else p.detector_confidence
+        obs = self.perceiver.observe(
+            frame, item, min_confidence=threshold if threshold != p.detector_confidence else None
+        )
         if obs.confidence < threshold:
             raise ItemNotFoundError(
                 f"{item} detected with confidence {obs.confidence:.2f} < {threshold:.2f}"
@@ -530,7 +534,7 @@ class PickAndPlace:
         last = ""
         for k in range(attempts):
             try:
-                return self._detect(result, item)
+                return self._detect(result, item, coarse=not near)
             except PerceptionError as exc:
                 last = str(exc)
                 self.log.add("fallback", what="detection", attempt=k + 1, reason=last)
@@ -539,11 +543,14 @@ class PickAndPlace:
         raise TaskFault(Outcome.ITEM_ABSENT, f"{item} not found after {attempts} views: {last}")
 
     def _reposition(self, k: int, *, near: bool) -> None:
-        """Move the base sideways to an alternative viewpoint (alternating sides)."""
+        """Move the base sideways to an alternative viewpoint (alternating sides); a far
+        view also moves ``retries.far_retry_approach_m`` closer (along the base's
+        heading, which faces the shelf at the start pose), so small items grow."""
         p = self.base.pose()
         step = 0.15 * (1 if k % 2 == 0 else -1) * (k // 2 + 1)
+        ahead = 0.0 if near else self.cfg.retries.far_retry_approach_m
         c, s = np.cos(p.yaw), np.sin(p.yaw)
-        self._move_base(BasePose(p.x - s * step, p.y + c * step, p.yaw))
+        self._move_base(BasePose(p.x - s * step + c * ahead, p.y + c * step + s * ahead, p.yaw))
 
     def pose_summary(self, grasp: Grasp) -> dict[str, Any]:
         return {

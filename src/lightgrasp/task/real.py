@@ -44,7 +44,9 @@ class MaskFilePerceiver:
         self.camera = camera
         self.min_pixels = int(min_pixels)
 
-    def observe(self, frame: Frame, item: str) -> ItemObservation:
+    def observe(
+        self, frame: Frame, item: str, *, min_confidence: float | None = None
+    ) -> ItemObservation:
         from lightgrasp.hardware.replay import read_labels
 
         rec = self.camera.record_for(frame)
