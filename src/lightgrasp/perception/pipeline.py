@@ -65,7 +65,7 @@ class PipelineConfig:
     segmenter_confidence: float = 0.6
     iou: float = 0.7
     crop_margin: float = 0.25
-    crop_max_zoom: float = 1.0
+    crop_max_zoom: float = 2.0  # small items: crops down to input/2 px, upscaled 2x (val-tuned)
     # A second detector pass at this (H, W) (far views: items a few pixels wide at
     # 192x320). Needs a dynamic-shape ONNX (`lightgrasp train` exports one); None or a
     # static model: no second pass. zoom_mode "on-miss": only when the item is not found
@@ -155,7 +155,7 @@ class PerceptionPipeline:
         detector_zoom: Any = None,
         zoom_mode: str = "on-miss",
         crop_margin: float = 0.25,
-        crop_max_zoom: float = 1.0,
+        crop_max_zoom: float = 2.0,
         fallback: str = "auto",
         limits: MaskLimits | None = None,
         min_depth: float = 0.1,
