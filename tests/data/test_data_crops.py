@@ -77,7 +77,9 @@ def test_make_crops_writes_the_label_set_deterministically(tmp_path: Path) -> No
     for p in imgs:
         p.unlink()
     make_crops(CropOptions(data=tmp_path, per_frame=2), show_progress=False)
-    assert {p.name: p.read_bytes() for p in sorted((root / "images" / "val").glob("*.png"))} == first
+    assert {
+        p.name: p.read_bytes() for p in sorted((root / "images" / "val").glob("*.png"))
+    } == first
     index = json.loads((root / "crops.json").read_text())
     assert set(index["crops"]) == {"train", "val", "test"}
 

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.data.test_data_crops import _scene, _write_dataset
 
 from lightgrasp.data.evaluate import evaluate_masks, score_frame, summarise
 from lightgrasp.errors import InputError
-from tests.data.test_data_crops import _scene, _write_dataset
 
 
 @dataclass

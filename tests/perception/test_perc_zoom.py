@@ -75,7 +75,10 @@ def test_from_config_opens_the_zoom_pass_only_for_a_dynamic_detector(tmp_path: P
         d.mkdir()
         shutil.copy(FIX / det, d / MODEL_FILES["detector"])
     cfg = dict(pipeline="detector+fallback", threads=1)
-    assert PerceptionPipeline.from_config(PipelineConfig(models_dir=static, **cfg)).detector_zoom is None
+    assert (
+        PerceptionPipeline.from_config(PipelineConfig(models_dir=static, **cfg)).detector_zoom
+        is None
+    )
     p = PerceptionPipeline.from_config(PipelineConfig(models_dir=dynamic, **cfg))
     assert p.detector.input_size == (192, 320)  # the metadata imgsz
     assert p.detector_zoom is not None and p.detector_zoom.input_size == (384, 672)

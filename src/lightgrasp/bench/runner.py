@@ -62,9 +62,7 @@ def make_sim_perceiver(
     if name == "model":  # missing model files: ModelNotInstalledError naming the path
         from lightgrasp.task.model_perceiver import ModelPerceiver
 
-        return ModelPerceiver.from_task_config(
-            task_cfg, pipeline=pipeline, models_dir=models_dir
-        )
+        return ModelPerceiver.from_task_config(task_cfg, pipeline=pipeline, models_dir=models_dir)
     raise InputError(f"unknown perception {name!r}: expected oracle or model")
 
 

@@ -79,14 +79,20 @@ def register(subparsers: Any) -> None:
         "crop segmenter (DIR/seg-crops). No rendering; existing crops are kept.",
     )
     c.add_argument("data", help="dataset folder written by `lightgrasp dataset`")
-    c.add_argument("--split", dest="crop_split", choices=("train", "val", "test", "all"),
-                   default="all")
+    c.add_argument(
+        "--split", dest="crop_split", choices=("train", "val", "test", "all"), default="all"
+    )
     c.add_argument("--per-frame", type=int, default=2, help="crops per frame (default 2)")
-    c.add_argument("--size", default="256x256",
-                   help="minimum crop HxW = the segmenter input (default 256x256)")
+    c.add_argument(
+        "--size", default="256x256", help="minimum crop HxW = the segmenter input (default 256x256)"
+    )
     c.add_argument("--margin", type=float, default=0.25, help="box margin (default 0.25)")
-    c.add_argument("--box-jitter", type=float, default=0.05,
-                   help="detector-like box noise, x box size per side (default 0.05)")
+    c.add_argument(
+        "--box-jitter",
+        type=float,
+        default=0.05,
+        help="detector-like box noise, x box size per side (default 0.05)",
+    )
     c.add_argument("--crop-seed", type=int, default=0, help="crop seed (default 0)")
     c.add_argument("--quiet", dest="crop_quiet", action="store_true")
     c.set_defaults(func=run_crops)
@@ -192,18 +198,13 @@ def run_merge(args: argparse.Namespace) -> int:
 
 
 def run_crops(args: argparse.Namespace) -> int:
+    from lightgrasp.cli.train import parse_hw
     from lightgrasp.data.crops import CropOptions, make_crops, splits_arg
 
     data = Path(args.data)
     if not (data / "images").is_dir():
         raise InputError(f"{data}: no images/ folder (render it with `lightgrasp dataset`)")
-    parts = str(args.size).lower().split("x")
-    try:
-        if len(parts) != 2:
-            raise ValueError
-        size = (int(parts[0]), int(parts[1]))
-    except ValueError:
-        raise InputError(f"--size must be HEIGHTxWIDTH, got {args.size!r}") from None
+    size = parse_hw(args.size, "--size") or (256, 256)
     opts = CropOptions(
         data=data,
         splits=splits_arg(args.crop_split),

@@ -48,10 +48,27 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+def _frames(args: argparse.Namespace) -> int:
+    """Frames the run will score (for the progress bar)."""
+    n = len(list((args.data / "images" / args.split).glob(f"{args.split}_*.png")))
+    return max(min(n, args.limit) if args.limit else n, 1)
+
+
+def _emit_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
+    """Write ``--out`` (atomically); print the JSON with ``--json`` (then True)."""
+    from lightgrasp.io import atomic_write_text
+
+    text = json.dumps(data, indent=2)
+    if args.out is not None:
+        atomic_write_text(args.out, text + "\n")
+    if args.json:
+        print(text)
+    return bool(args.json)
+
+
 def run(args: argparse.Namespace) -> int:
     from lightgrasp.bench.progress import progress_bar
     from lightgrasp.data.evaluate import evaluate_masks
-    from lightgrasp.io import atomic_write_text
     from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PerceptionPipeline, PipelineConfig
 
     if not args.data.is_dir():
@@ -67,23 +84,19 @@ def run(args: argparse.Namespace) -> int:
         pipe = PerceptionPipeline.from_config(
             PipelineConfig(pipeline=name, models_dir=args.models, threads=args.threads)
         )
-        total = len(list((args.data / "images" / args.split).glob(f"{args.split}_*.png")))
-        total = min(total, args.limit) if args.limit else total
-        with progress_bar(max(total, 1), f"evaluate {name}", enabled=not args.quiet) as bar:
+        with progress_bar(_frames(args), f"evaluate {name}", enabled=not args.quiet) as bar:
             summary, _ = evaluate_masks(
                 pipe, args.data, args.split, args.prompt, limit=args.limit,
                 on_frame=lambda i, n: bar.advance(),
             )  # fmt: skip
         results[name] = summary
-    text = json.dumps(results, indent=2)
-    if args.out is not None:
-        atomic_write_text(args.out, text + "\n")
-    if args.json:
-        print(text)
+    if _emit_json(args, results):
         return 0
     print(f"mask IoU on {args.data}/{args.split}, prompt {args.prompt}")
-    print(f"{'pipeline':<20}{'items':>7}{'median':>8}{'mean':>7}{'p10':>7}{'>=0.9':>7}"
-          f"{'missed':>8}{'rejected':>9}")
+    print(
+        f"{'pipeline':<20}{'items':>7}{'median':>8}{'mean':>7}{'p10':>7}{'>=0.9':>7}"
+        f"{'missed':>8}{'rejected':>9}"
+    )
     for name, s in results.items():
         print(
             f"{name:<20}{s['items']:>7}{s.get('iou_median', 0):>8.3f}{s.get('iou_mean', 0):>7.3f}"
@@ -98,30 +111,27 @@ def run(args: argparse.Namespace) -> int:
 def _run_boxes(args: argparse.Namespace) -> int:
     from lightgrasp.bench.progress import progress_bar
     from lightgrasp.data.evaluate import evaluate_boxes
-    from lightgrasp.io import atomic_write_text
     from lightgrasp.perception.models.files import require_models
 
     path = require_models("detector+fallback", args.models)["detector"]
-    total = len(list((args.data / "images" / args.split).glob(f"{args.split}_*.png")))
-    total = min(total, args.limit) if args.limit else total
-    with progress_bar(max(total, 1), "evaluate boxes", enabled=not args.quiet) as bar:
+    with progress_bar(_frames(args), "evaluate boxes", enabled=not args.quiet) as bar:
         out = evaluate_boxes(
             path, args.data, args.split, threads=args.threads, limit=args.limit,
             on_frame=lambda i, n: bar.advance(),
         )  # fmt: skip
     out["model"] = path.name
-    text = json.dumps(out, indent=2)
-    if args.out is not None:
-        atomic_write_text(args.out, text + "\n")
-    if args.json:
-        print(text)
+    if _emit_json(args, out):
         return 0
-    print(f"box mAP of {path.name} on {args.data}/{args.split}: {out['frames']} frames, "
-          f"{out['labels']} labels")
+    print(
+        f"box mAP of {path.name} on {args.data}/{args.split}: {out['frames']} frames, "
+        f"{out['labels']} labels"
+    )
     for k in ("native", "zoom", "two-scale"):
         if k in out:
             size = {"native": out["input_size"], "zoom": out.get("zoom_size")}.get(k)
             what = f"{size[0]}x{size[1]}" if size else "both, NMS-merged"
-            print(f"  {k:<10} ({what}): mAP50 {out[k]['map50']:.3f}, "
-                  f"mAP50-95 {out[k]['map50_95']:.3f}")
+            print(
+                f"  {k:<10} ({what}): mAP50 {out[k]['map50']:.3f}, "
+                f"mAP50-95 {out[k]['map50_95']:.3f}"
+            )
     return 0

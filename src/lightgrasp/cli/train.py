@@ -82,7 +82,8 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _hw(text: str | None) -> tuple[int, int] | None:
+def parse_hw(text: str | None, flag: str = "--export-imgsz") -> tuple[int, int] | None:
+    """``HEIGHTxWIDTH`` -> (h, w); None stays None; else InputError naming ``flag``."""
     if text is None:
         return None
     parts = text.lower().split("x")
@@ -91,9 +92,7 @@ def _hw(text: str | None) -> tuple[int, int] | None:
             raise ValueError
         return (int(parts[0]), int(parts[1]))
     except ValueError:
-        raise InputError(
-            f"--export-imgsz must be HEIGHTxWIDTH (e.g. 192x320), got {text!r}"
-        ) from None
+        raise InputError(f"{flag} must be HEIGHTxWIDTH (e.g. 192x320), got {text!r}") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -115,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
         threads=args.threads,
         project=Path(args.project) if args.project else DEFAULT_PROJECT,
         checkpoint_dir=Path(args.checkpoint_dir) if args.checkpoint_dir else None,
-        export_imgsz=_hw(args.export_imgsz),
+        export_imgsz=parse_hw(args.export_imgsz),
         opset=args.opset,
         weights=Path(args.weights) if args.weights else None,
         init_weights=Path(args.init_weights) if args.init_weights else None,

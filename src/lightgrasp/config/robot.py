@@ -213,9 +213,16 @@ def robot_config_from_dict(data: dict[str, Any], *, source: str = "robot config"
         fovy_deg=c.number("fovy_deg", lo=1.0, hi=179.0),
         baseline_m=c.number("baseline_m", lo=0.0, hi=1.0),
         depth_range_m=c.interval("depth_range_m", lo=0.0, hi=100.0),
-        housing_mm=c.numbers("housing_mm", [175.0, 32.0, 30.0], length=3, lo=1.0, hi=1000.0),
+        housing_mm=_triple(
+            c.numbers("housing_mm", [175.0, 32.0, 30.0], length=3, lo=1.0, hi=1000.0)
+        ),
         housing_back_mm=c.number("housing_back_mm", 18.0, lo=-500.0, hi=500.0),
     )
     c.done()
     top.done()
     return RobotConfig(name, arm, frames, envelope, gripper, speeds, camera)
+
+
+def _triple(v: tuple[float, ...]) -> tuple[float, float, float]:
+    """A 3-tuple (the reader checked the length)."""
+    return (float(v[0]), float(v[1]), float(v[2]))

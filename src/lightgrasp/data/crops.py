@@ -114,9 +114,7 @@ def frame_crops(
     out = []
     for j in chosen:
         box = jitter_box(tight_box(instances == j), rng, opts.box_jitter)
-        x1, y1, x2, y2 = crop_region(
-            box, (H, W), margin=opts.margin, min_size=opts.min_size
-        )
+        x1, y1, x2, y2 = crop_region(box, (H, W), margin=opts.margin, min_size=opts.min_size)
         sub = instances[y1:y2, x1:x2]
         lines = []
         for k in ids:
@@ -172,9 +170,7 @@ def _split_crops(
             img_path = root / "images" / split / f"{name}.png"
             lbl_path = root / "labels" / split / f"{name}.txt"
             labels += len(c["lines"])
-            rows.append(
-                {"crop": name, "frame": stem, "prompt": c["prompt"], "region": c["region"]}
-            )
+            rows.append({"crop": name, "frame": stem, "prompt": c["prompt"], "region": c["region"]})
             if img_path.is_file() and lbl_path.is_file():
                 kept += 1
                 continue
@@ -184,8 +180,13 @@ def _split_crops(
             _write_png(img_path, img[y1:y2, x1:x2])
             atomic_write_text(lbl_path, "".join(line + "\n" for line in c["lines"]))
             written += 1
-    counts = {"frames": len(stems), "crops": len(rows), "written": written, "kept": kept,
-              "labels": labels}
+    counts = {
+        "frames": len(stems),
+        "crops": len(rows),
+        "written": written,
+        "kept": kept,
+        "labels": labels,
+    }
     return rows, counts
 
 

@@ -210,9 +210,7 @@ class PerceptionPipeline:
                 paths["segmenter"], confidence=c.segmenter_confidence, agnostic=True, **kw
             )
         if "one-stage" in paths:
-            models["one_stage"] = YoloSegmenter(
-                paths["one-stage"], confidence=det_conf, **kw
-            )
+            models["one_stage"] = YoloSegmenter(paths["one-stage"], confidence=det_conf, **kw)
         pipe = cls(
             c.pipeline,
             zoom_mode=c.zoom_mode,
