@@ -171,10 +171,16 @@ def _scenario() -> int:
         "image": [image.height, image.width, image.encoding] if image else None,
         "status_events": sorted({json.loads(m.data)["event"] for m in got["status"]}),
     }
-    ex.shutdown()
+    # stop the executor and wait for its thread before tearing rclpy down: a spinner
+    # still inside the C++ executor at interpreter exit aborts the process ("terminate
+    # called without an active exception", seen once in CI)
+    ex.shutdown(timeout_sec=5)
+    spinner.join(timeout=5)
+    node.destroy_node()
+    client.destroy_node()
     run.close()
     rclpy.shutdown()
-    print(json.dumps(result))
+    print(json.dumps(result), flush=True)
     return 0
 
 
