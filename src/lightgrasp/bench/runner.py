@@ -24,7 +24,7 @@ from lightgrasp.bench.report import load_results, write_results
 from lightgrasp.bench.simtask import build_sim_task
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
-from lightgrasp.errors import InputError, LightgraspError
+from lightgrasp.errors import InputError
 from lightgrasp.io import atomic_write_bytes
 from lightgrasp.task import OraclePerceiver, write_jsonl
 from lightgrasp.task.pick import AttemptResult
@@ -131,28 +131,13 @@ def _record(
 
 def _save_annotation(out_dir: Path, level: int, item: str, res: AttemptResult) -> str | None:
     """The paper's figure 19/20 view: near frame with contour, PCA axes and grasp."""
-    if res.near is None:
-        return None
     import cv2
 
-    from lightgrasp.perception import draw_pose, estimate_pose
+    from lightgrasp.task.real import annotated_image
 
-    near = res.near
-    if res.grasp is not None:
-        pose2d = res.grasp.pose2d
-    else:
-        try:
-            pose2d = estimate_pose(near.observation.mask)
-        except LightgraspError:
-            return None
-    img = draw_pose(
-        near.frame.rgb,
-        pose2d,
-        grasp=res.grasp,
-        intrinsics=near.frame.intrinsics,
-        cam2base=near.cam2base,
-        order="rgb",
-    )
+    img = annotated_image(res)
+    if img is None:
+        return None
     rel = Path("images") / f"level{level}_{item}.png"
     ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     if not ok:
