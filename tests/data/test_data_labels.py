@@ -137,3 +137,16 @@ def test_data_yaml_resolution(tmp_path) -> None:
     assert resolve_data_yaml(tmp_path / "seg" / "data.yaml", "det").name == "data.yaml"
     with pytest.raises(InputError):
         resolve_data_yaml(tmp_path, "det")
+
+
+def test_pretrained_arg_keeps_weights_of_a_new_run(tmp_path) -> None:
+    """--weights must reach Ultralytics as pretrained=True: with False, 8.4 rebuilds the
+    model from its YAML and trains from scratch (seen: epoch-1 losses of a fresh model)."""
+    from pathlib import Path
+
+    from lightgrasp.data.training import _pretrained_arg
+
+    base = {"data": tmp_path, "model": "det", "imgsz": 320, "epochs": 1, "out": Path("models/x")}
+    assert _pretrained_arg(TrainOptions(**base)) is False
+    assert _pretrained_arg(TrainOptions(**base, weights=Path("w.pt"))) is True
+    assert _pretrained_arg(TrainOptions(**base, init_weights=Path("i.pt"))) == "i.pt"

@@ -313,9 +313,7 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
                 batch=opts.batch,
                 workers=opts.workers,
                 device="cpu",
-                # --init-weights: Ultralytics copies every tensor whose name and shape
-                # match (backbone, neck, box branch) from that checkpoint
-                pretrained=str(opts.init_weights) if opts.init_weights is not None else False,
+                pretrained=_pretrained_arg(opts),
                 plots=False,
                 amp=False,
                 project=str(opts.project.resolve()),
@@ -355,6 +353,18 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
             record["runtime_boxes"] = runtime_boxes(Path(record["onnx"]), data_yaml, opts)
     write_model_card(opts, record, dataset_summary(data_yaml))
     return record
+
+
+def _pretrained_arg(opts: TrainOptions) -> str | bool:
+    """Ultralytics' ``pretrained`` for a new run.
+
+    --init-weights: the path (Ultralytics copies every tensor whose name and shape match:
+    backbone, neck, box branch). --weights: True, or Ultralytics 8.4 rebuilds the model
+    from its YAML and silently drops the loaded weights (``pretrained=False`` means "from
+    scratch" there). Neither: False, a model from the architecture YAML."""
+    if opts.init_weights is not None:
+        return str(opts.init_weights)
+    return opts.weights is not None
 
 
 def _run_facts(run_dir: Path) -> dict[str, Any]:
