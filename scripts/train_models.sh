@@ -10,7 +10,7 @@
 #   nohup nice -n 19 scripts/train_models.sh > /work/datasets/logs/train_models.log 2>&1 &
 #   STEPS="data det" scripts/train_models.sh      # only some steps
 # Environment: DATA (dataset folder), NUM_TRAIN / NUM_VAL / NUM_TEST, SEED, EPOCHS_DET,
-# EPOCHS_SEG, IMGSZ, IMGSZ_CROPS, EPOCHS_CROPS, EXPORT_CROPS, WORKERS (render processes), TRAIN_PY
+# EPOCHS_DET2, EPOCHS_SEG_ITEMS, EPOCHS_SEG, IMGSZ, IMGSZ_CROPS, EPOCHS_CROPS, EXPORT_CROPS, WORKERS (render processes), TRAIN_PY
 # (python with ultralytics). Steps run one after the other; on 2 cores two `train` steps
 # can run side by side (STEPS="det" ... & STEPS="seg-crops" ...), one torch thread each.
 set -euo pipefail
@@ -23,12 +23,14 @@ NUM_TEST=${NUM_TEST:-400}
 SEED=${SEED:-0}
 IMGSZ=${IMGSZ:-320}
 EPOCHS_DET=${EPOCHS_DET:-15}
+EPOCHS_DET2=${EPOCHS_DET2:-10}
+EPOCHS_SEG_ITEMS=${EPOCHS_SEG_ITEMS:-6}
 EPOCHS_SEG=${EPOCHS_SEG:-12}
 WORKERS=${WORKERS:-2}
 IMGSZ_CROPS=${IMGSZ_CROPS:-256}
 EXPORT_CROPS=${EXPORT_CROPS:-224x224}  # the crop segmenter runs at 224 (val: as good as 256, 0.77x the pixels)
 EPOCHS_CROPS=${EPOCHS_CROPS:-6}
-STEPS=${STEPS:-"data crops det seg-crops seg-items seg"}
+STEPS=${STEPS:-"data crops det det2 seg-crops seg-items seg"}
 TRAIN_PY=${TRAIN_PY:-/work/venv-train/bin/python}
 RUN_PY=${RUN_PY:-python}
 
@@ -47,26 +49,37 @@ if has_step crops; then  # box-prompt crops of the rendered frames (seconds, no 
   $RUN_PY -m lightgrasp.cli.main dataset crops "$DATA" --quiet
 fi
 
-train() {  # kind name epochs imgsz [init weights] [more train options]
-  local kind=$1 name=$2 epochs=$3 imgsz=$4 init=${5:-} resume=()
+# train kind run epochs imgsz [start] [more train options]
+#   start: W.pt seeds a new run of the architecture (--init-weights W.pt);
+#          weights:W.pt continues from W.pt in a new run (--weights W.pt).
+#   OUT=file-name exports to models/OUT.onnx instead of models/RUN.onnx (--run-name RUN).
+train() {
+  local kind=$1 name=$2 epochs=$3 imgsz=$4 init=${5:-} resume=() out=${OUT:-$2}
   shift $(($# < 5 ? $# : 5))
   if [[ -f /work/datasets/runs/$name/weights/last.pt || -f models/checkpoints/${name}_last.pt ]]; then
     resume=(--resume)
+  elif [[ $init == weights:* ]]; then
+    resume=(--weights "${init#weights:}")
   elif [[ -n $init ]]; then
     resume=(--init-weights "$init")
   fi
-  log "train $kind -> models/$name (${resume[*]:-new run})"
+  [[ $out != "$name" ]] && resume+=(--run-name "$name")
+  log "train $kind -> models/$out (run $name: ${resume[*]:-new run})"
   PYTHONPATH=src "$TRAIN_PY" -m lightgrasp.cli.main train --data "$DATA" --model "$kind" \
-    --imgsz "$imgsz" --epochs "$epochs" --out "models/$name" "${resume[@]}" "$@"
+    --imgsz "$imgsz" --epochs "$epochs" --out "models/$out" "${resume[@]}" "$@"
 }
 
 # The segmenters start from detector weights (backbone, neck and box branch transfer):
 # the crop segmenter from the detector after 8 epochs (it trained alongside the
 # detector's last epochs, one core each), the one-stage model from the final detector.
 has_step det && train det yolo11n_grocery_det "$EPOCHS_DET" "$IMGSZ"
+# The shipped detector: a second run of EPOCHS_DET2 epochs from the first one's weights
+# (a new schedule), exported to models/yolo11n_grocery_det.onnx over the first run's.
+has_step det2 && OUT=yolo11n_grocery_det train det yolo11n_grocery_det2 "$EPOCHS_DET2" "$IMGSZ" \
+  weights:models/checkpoints/yolo11n_grocery_det_last.pt
 has_step seg-crops && train seg-crops yolo11n_grocery_seg_crops "$EPOCHS_CROPS" "$IMGSZ_CROPS" \
   models/checkpoints/yolo11n_grocery_det_init_e8.pt --export-imgsz "$EXPORT_CROPS"
-has_step seg-items && train seg-items yolo11n_grocery_seg_items "$EPOCHS_SEG" "$IMGSZ" \
+has_step seg-items && train seg-items yolo11n_grocery_seg_items "$EPOCHS_SEG_ITEMS" "$IMGSZ" \
   models/checkpoints/yolo11n_grocery_det_init_e15.pt
 has_step seg && train seg yolo11n_grocery_seg "$EPOCHS_SEG" "$IMGSZ" \
   models/checkpoints/yolo11n_grocery_det_init_e15.pt

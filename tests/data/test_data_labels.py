@@ -150,3 +150,37 @@ def test_pretrained_arg_keeps_weights_of_a_new_run(tmp_path) -> None:
     assert _pretrained_arg(TrainOptions(**base)) is False
     assert _pretrained_arg(TrainOptions(**base, weights=Path("w.pt"))) is True
     assert _pretrained_arg(TrainOptions(**base, init_weights=Path("i.pt"))) == "i.pt"
+
+
+def test_run_name_separates_the_run_from_the_model_file(tmp_path) -> None:
+    from pathlib import Path
+
+    base = {"data": tmp_path, "model": "det", "imgsz": 320, "epochs": 1}
+    o = TrainOptions(**base, out=Path("models/yolo11n_grocery_det"), run_name="det_stage2")
+    assert o.name == "det_stage2" and o.stem.name == "yolo11n_grocery_det"
+    assert o.run_dir.name == "det_stage2"
+    assert TrainOptions(**base, out=Path("models/m")).name == "m"
+    for bad in ("", "a/b", ".hidden"):
+        with pytest.raises(InputError):
+            TrainOptions(**base, out=Path("models/m"), run_name=bad)
+
+
+def test_run_start_from_ultralytics_args(tmp_path) -> None:
+    from lightgrasp.data.training import _run_start
+
+    def args(text: str):
+        (tmp_path / "args.yaml").write_text(text)
+        return _run_start(tmp_path)
+
+    assert args("model: w/last.pt\npretrained: true\nresume: false\n") == {
+        "started_from": "w/last.pt"
+    }
+    assert args("model: yolo11n-seg.yaml\npretrained: i.pt\nresume: false\n") == {
+        "seeded_from": "i.pt"
+    }
+    assert args("model: runs/x/weights/last.pt\npretrained: i.pt\nresume: runs/x/last.pt\n") == {
+        "seeded_from": "i.pt"
+    }
+    assert args("model: yolo11n.yaml\npretrained: false\n") == {}
+    (tmp_path / "args.yaml").unlink()
+    assert _run_start(tmp_path) == {}

@@ -63,6 +63,12 @@ def register(subparsers: Any) -> None:
         help="new run of the architecture, seeded with the matching tensors of this .pt "
         "(e.g. a segmenter from the detector)",
     )
+    p.add_argument(
+        "--run-name",
+        default=None,
+        help="training run name (run folder, checkpoints); default: the --out file name. "
+        "Lets a run export to another model name, e.g. a second schedule to the shipped file",
+    )
     p.add_argument("--batch", type=int, default=16)
     p.add_argument("--workers", type=int, default=0, help="data loader workers (default 0)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
@@ -117,6 +123,7 @@ def run(args: argparse.Namespace) -> int:
         export_imgsz=parse_hw(args.export_imgsz),
         opset=args.opset,
         weights=Path(args.weights) if args.weights else None,
+        run_name=args.run_name,
         init_weights=Path(args.init_weights) if args.init_weights else None,
         patience=args.patience,
         seed=args.seed,
@@ -166,6 +173,13 @@ def _argv(args: argparse.Namespace) -> list[str]:
         "--out",
         str(args.out),
     ]
+    for flag, key in (
+        ("--weights", "weights"),
+        ("--init-weights", "init_weights"),
+        ("--run-name", "run_name"),
+    ):
+        if getattr(args, key, None):
+            out += [flag, str(getattr(args, key))]
     if args.resume:
         out.append("--resume")
     return out

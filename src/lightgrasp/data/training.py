@@ -87,6 +87,7 @@ class TrainOptions:
     opset: int = 12
     dynamic: bool | None = None  # dynamic H, W in the ONNX; None: the detector only
     weights: Path | None = None
+    run_name: str | None = None  # the run folder / checkpoint name; default: the --out name
     init_weights: Path | None = None  # a new run of the architecture YAML, seeded from these
     patience: int = 100
     seed: int = 0
@@ -121,6 +122,10 @@ class TrainOptions:
             h, w = self.export_imgsz
             if not (h % 32 == 0 and w % 32 == 0 and 32 <= h <= 1280 and 32 <= w <= 1280):
                 raise InputError(f"--export-imgsz must be HxW multiples of 32, got {h}x{w}")
+        if self.run_name is not None and (
+            not self.run_name or any(c in self.run_name for c in "/\\") or self.run_name[0] == "."
+        ):
+            raise InputError(f"--run-name must be a plain folder name, got {self.run_name!r}")
         if self.out.suffix not in ("", ".onnx"):
             raise InputError(
                 f"--out is the model path without extension (or .onnx), got {self.out}"
@@ -128,7 +133,8 @@ class TrainOptions:
 
     @property
     def name(self) -> str:
-        return self.out.with_suffix("").name
+        """The training run's name (run folder, checkpoint files)."""
+        return self.run_name or self.out.with_suffix("").name
 
     @property
     def stem(self) -> Path:
@@ -382,7 +388,28 @@ def _run_facts(run_dir: Path) -> dict[str, Any]:
     facts: dict[str, Any] = {"epochs_done": int(float(last.get("epoch", len(rows))))}
     facts["train_time_s"] = float(last["time"]) if last.get("time") else None
     facts["val_last"] = {k: float(v) for k, v in last.items() if k.startswith("metrics/") and v}
+    facts.update(_run_start(run_dir))
     return facts
+
+
+def _run_start(run_dir: Path) -> dict[str, str]:
+    """What the run started from, from Ultralytics' ``args.yaml``: ``started_from`` (the
+    weights of a ``--weights`` run), ``seeded_from`` (``--init-weights``); neither: the
+    architecture YAML."""
+    import yaml
+
+    p = run_dir / "args.yaml"
+    try:
+        args = yaml.safe_load(p.read_text(encoding="utf-8")) or {}
+    except (OSError, yaml.YAMLError):
+        return {}
+    out: dict[str, str] = {}
+    # a resumed run's args.yaml names its own last.pt as the model (the start is lost)
+    if str(args.get("model", "")).endswith(".pt") and not args.get("resume"):
+        out["started_from"] = str(args["model"])
+    if isinstance(args.get("pretrained"), str):
+        out["seeded_from"] = str(args["pretrained"])
+    return out
 
 
 def export_onnx(ul: Any, weights: Path, opts: TrainOptions) -> dict[str, Any]:
@@ -509,12 +536,23 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
         "two-stage-crop pipeline), trained on box-prompt crops",
     }[opts.model]
     h, w = opts.onnx_shape
+    if record.get("started_from"):
+        origin = (
+            f"trained on from the weights `{record['started_from']}` (a new run: its own "
+            "learning-rate schedule; no pretrained weights from elsewhere)"
+        )
+    else:
+        origin = (
+            f"trained from the architecture YAML `{MODEL_YAMLS[opts.model]}` "
+            "(no pretrained weights)"
+            + (f", seeded from `{record['seeded_from']}`" if record.get("seeded_from") else "")
+        )
     lines = [
-        f"# {opts.name}",
+        f"# {opts.stem.name}",
         "",
-        f"YOLO11n {kind}, trained from the architecture YAML `{MODEL_YAMLS[opts.model]}` "
-        "(no pretrained weights) on frames rendered by `lightgrasp dataset` "
-        "(docs/dataset.md). Ultralytics is AGPL-3.0 and says trained weights are too.",
+        f"YOLO11n {kind}, {origin}, on frames rendered by `lightgrasp dataset` "
+        "(docs/dataset.md). Ultralytics is AGPL-3.0 and says trained weights are too."
+        + (f" Training run: `{opts.name}`." if opts.name != opts.stem.name else ""),
         "",
         "| | |",
         "|---|---|",
