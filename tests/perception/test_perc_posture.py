@@ -3,6 +3,7 @@ paper's centroid / enhanced-point rule, on ray-cast scenes."""
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
@@ -139,3 +140,31 @@ def test_missing_depth_raises_depth_error(can_scene, method):
         classify_posture(
             s.labels == 1, np.full_like(s.depth, np.nan), s.intrinsics, s.cam2base, method=method
         )
+
+
+def test_a_mask_bleeding_past_the_silhouette_does_not_make_a_bottle_lie():
+    """A model mask one or two pixels wider than an upright bottle sees the background
+    behind its sides; those points (metres behind) must not stretch its horizontal extent
+    (seen in the simulator: an upright protein drink taken for lying)."""
+    from lightgrasp.perception.points import edge_consistent, object_points
+
+    bottle = Cylinder((0.55, 0.0, Z0 + 0.085), 0.03, 0.17)
+    scene = shelf_scene([(1, bottle)], target=bottle.center, distance=0.5)
+    true = scene.labels == 1
+    wide = cv2.dilate(true.astype(np.uint8), np.ones((1, 5), np.uint8)).astype(bool)
+    assert (wide & ~true).sum() > 50
+    pose = estimate_pose(wide)
+    x, y, w, h = pose.bbox
+    kept = edge_consistent(pose.blob, scene.depth[y : y + h, x : x + w])
+    bled = (wide & ~true)[y : y + h, x : x + w]
+    # the background pixels go (some near the base stay: the board there continues the
+    # bottle's depth within the tolerance)
+    assert (kept & bled).sum() <= 0.2 * bled.sum()
+    inner = cv2.erode(true.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    assert kept[inner[y : y + h, x : x + w]].all()  # the bottle's own pixels stay
+    pts = object_points(pose, scene.depth, scene.intrinsics, scene.cam2base)
+    assert np.ptp(pts.P_base[:, 0]) < 0.08  # not out to the shelf's back
+    res = classify_posture(
+        wide, scene.depth, scene.intrinsics, scene.cam2base, method="depth", pose2d=pose
+    )
+    assert res.posture == "upright", res

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from lightgrasp.errors import DepthError, InputError
@@ -26,6 +27,11 @@ from lightgrasp.geometry import (
 from lightgrasp.perception.pose2d import ObjectPose2D
 
 DEPTH_GAP_M = 0.02
+# A pixel on the mask's boundary is kept only if its depth is within this of the depth of
+# an interior neighbour (see edge_consistent): a mask that bleeds a pixel past the
+# object's silhouette picks up the background behind it.
+EDGE_DEPTH_TOL_M = 0.025
+_K3 = np.ones((3, 3), np.uint8)
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,6 +86,35 @@ def depth_span(z: np.ndarray, gap: float = DEPTH_GAP_M) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+def edge_consistent(
+    blob: np.ndarray, z: np.ndarray, tol: float = EDGE_DEPTH_TOL_M, width: int = 2
+) -> np.ndarray:
+    """The blob without the pixels of its ``width``-pixel boundary band whose depth ``z``
+    (same shape, NaN invalid) is farther than ``tol`` from the depths of the blob's core
+    (the blob eroded by ``width``) around them (within ``width`` pixels).
+
+    Segmentation masks are least sure at the silhouette: a pixel or two too many there
+    see the background, metres behind, and stretch the object's 3-D extent (an upright
+    bottle then looks lying). The object's own edge pixels continue its surface and stay.
+    A blob whose core is under half of it is left as it is (too thin to tell edge from
+    body)."""
+    b = blob.astype(bool)
+    core = cv2.erode(
+        b.astype(np.uint8), _K3, iterations=width, borderType=cv2.BORDER_CONSTANT, borderValue=0
+    ).astype(bool)
+    if core.sum() * 2 < b.sum():
+        return b
+    with np.errstate(invalid="ignore"):
+        zc = np.where(core & np.isfinite(z), z, np.nan).astype(np.float32)
+    big = np.float32(1e9)
+    k = np.ones((2 * width + 1, 2 * width + 1), np.uint8)
+    hi = cv2.dilate(np.where(np.isnan(zc), -big, zc), k)  # max of the core nearby
+    lo = -cv2.dilate(np.where(np.isnan(zc), -big, -zc), k)  # min of the core nearby
+    with np.errstate(invalid="ignore"):
+        ok = (z >= lo - tol) & (z <= hi + tol)
+    return core | (b & ~core & ok)
+
+
 def object_points(
     pose2d: ObjectPose2D,
     depth: np.ndarray,
@@ -90,10 +125,12 @@ def object_points(
     max_depth: float = 20.0,
     max_points: int = 2000,
 ) -> ObjectPoints:
-    """Sample the blob's valid depth pixels and express them in the base frame."""
-    x, y, _, _ = pose2d.bbox
-    vv, uu = np.nonzero(pose2d.blob)
-    n_pixels = int(vv.size)
+    """Sample the blob's valid depth pixels and express them in the base frame (boundary
+    pixels that see the background are dropped, see :func:`edge_consistent`)."""
+    x, y, w, h = pose2d.bbox
+    n_pixels = int(np.count_nonzero(pose2d.blob))
+    blob = edge_consistent(pose2d.blob, depth[y : y + h, x : x + w])
+    vv, uu = np.nonzero(blob)
     z = depth[vv + y, uu + x]
     ok = valid_depth_mask(z, min_depth=min_depth, max_depth=max_depth)
     vv, uu, z = vv[ok], uu[ok], z[ok]
