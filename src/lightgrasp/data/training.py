@@ -538,7 +538,7 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
     h, w = opts.onnx_shape
     if record.get("started_from"):
         origin = (
-            f"trained on from the weights `{record['started_from']}` (a new run: its own "
+            f"continued from the weights `{record['started_from']}` (a new run: its own "
             "learning-rate schedule; no pretrained weights from elsewhere)"
         )
     else:

@@ -27,9 +27,9 @@ from lightgrasp.geometry import (
 from lightgrasp.perception.pose2d import ObjectPose2D
 
 DEPTH_GAP_M = 0.02
-# A pixel on the mask's boundary is kept only if its depth is within this of the depth of
-# an interior neighbour (see edge_consistent): a mask that bleeds a pixel past the
-# object's silhouette picks up the background behind it.
+# A pixel of the mask's boundary band is kept only if its depth is within this of the
+# mask core's depths nearby (see edge_consistent): a mask that bleeds a pixel or two past
+# the object's silhouette picks up the background behind it.
 EDGE_DEPTH_TOL_M = 0.025
 _K3 = np.ones((3, 3), np.uint8)
 
