@@ -32,7 +32,16 @@ motion:
   lift_height_m: 0.04           # lift off the board before retreating
   place_clearance_m: 0.008      # release this far above the table top
   carry_clearance_m: 0.08       # item bottom above the table top while driving
-  grip_force_n: 20.0            # paper: 20 N
+  # After the release the TCP backs off, then rises straight up to this height above the
+  # table top (above the tallest item, a 254 mm spray) before the joint move back to the
+  # observe pose, whose path would otherwise swing the open fingers through the items.
+  return_clearance_m: 0.30
+  grip_force_n: 20.0            # paper: 20 N (the least force)
+  # Heavier items get more: max(grip_force_n, grip_force_per_kg_n x the item's catalogue
+  # mass), within the gripper's force range. A 550 g spray held at 20 N turns in the
+  # fingers while the base drives (10 deg at the table), stands tilted on release and
+  # falls onto the retreating fingers; 80 N/kg: 44 N. 0 keeps the paper's single force.
+  grip_force_per_kg_n: 80.0
   settle_s: 0.3
 retries:
   detection_attempts: 2         # fallback 2: re-position and retry

@@ -10,7 +10,9 @@ from lightgrasp.bench.runner import BenchOptions, run_benchmark, trial_seed
 from lightgrasp.cli.main import main
 
 
-def _run(tmp_path, configs, *, items=("soup_can", "cereal"), trials=1, resume=False):
+def _run(
+    tmp_path, configs, *, items=("soup_can", "cereal"), trials=1, resume=False, save_frames="none"
+):
     rc, tc, wc, cat = configs
     opts = BenchOptions(
         levels=(1,),
@@ -22,6 +24,7 @@ def _run(tmp_path, configs, *, items=("soup_can", "cereal"), trials=1, resume=Fa
         resume=resume,
         show_progress=False,
         power_watts=15.0,
+        save_frames=save_frames,
     )
     return run_benchmark(
         opts, robot_cfg=rc, task_cfg=tc, world_cfg=wc, catalogue=cat, argv=["bench"]
@@ -48,6 +51,31 @@ def test_runner_writes_every_output_and_counts_successes(tmp_path, configs) -> N
     assert s["csr"] == pytest.approx(1.0 / (s["exec_time_s"]["mean"] * meta["power_watts"]))
     lines = (tmp_path / "logs" / "level1_trial1.jsonl").read_text().splitlines()
     assert any(json.loads(ln)["kind"] == "outcome" for ln in lines)
+
+
+def test_save_frames_writes_a_replayable_near_view(tmp_path, configs) -> None:
+    import cv2
+    import numpy as np
+
+    from lightgrasp.cli.pose import read_camera
+
+    _run(tmp_path, configs, items=("soup_can",), save_frames="all")
+    folder = tmp_path / "frames" / "level1_trial1_soup_can"
+    info = json.loads((folder / "attempt.json").read_text())
+    assert info["outcome"] == "delivered" and info["grasp"]["posture"] == "upright"
+    rgb = cv2.imread(str(folder / "near_rgb.png"))
+    depth = np.load(folder / "near_depth.npy")
+    mask = cv2.imread(str(folder / "near_mask.png"), cv2.IMREAD_GRAYSCALE) > 0
+    truth = cv2.imread(str(folder / "near_truth.png"), cv2.IMREAD_GRAYSCALE) > 0
+    assert rgb.shape[:2] == depth.shape == mask.shape
+    assert (mask == truth).all() and mask.sum() == info["near"]["mask_pixels"]  # oracle
+    args = type("A", (), {"camera": str(folder / "near_camera.json"), "intrinsics": None,
+                          "camera_pose": None})()  # fmt: skip
+    intr, cam2base = read_camera(args, depth.shape)
+    assert intr.width == depth.shape[1] and cam2base.shape == (4, 4)
+    # "failed" writes nothing for a delivered item
+    _run(tmp_path / "f", configs, items=("soup_can",), save_frames="failed")
+    assert not (tmp_path / "f" / "frames").exists()
 
 
 def test_resume_skips_finished_trials_and_keeps_results(tmp_path, configs) -> None:

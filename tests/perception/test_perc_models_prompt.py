@@ -10,6 +10,7 @@ from lightgrasp.perception.detections import Detections, mask_iou
 from lightgrasp.perception.models.prompt import (
     MaskLimits,
     MaskRejectedError,
+    box_obstacles,
     choose_prompted,
     crop_region,
     validate_mask,
@@ -99,6 +100,30 @@ def _scene() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rgb[obj] = (230, 200, 40)
     rgb[neighbour] = (40, 180, 40)
     return depth, rgb, obj
+
+
+def _dets(*boxes: tuple[int, int, int, int]) -> Detections:
+    n = len(boxes)
+    return Detections(np.asarray(boxes, float), np.ones(n), np.arange(n), None, tuple("abcd")[:n])
+
+
+def test_box_obstacles_adds_neighbours_no_segment_covers() -> None:
+    # target 0; neighbour 1 outside the crop (no segment); 2 covered by a segment;
+    # 3 a second detection of the target itself
+    dets = _dets((40, 40, 70, 70), (100, 20, 130, 90), (10, 10, 30, 30), (41, 42, 69, 71))
+    segs = np.stack([_rect(42, 42, 68, 68), _rect(11, 11, 29, 29)])
+    out = box_obstacles(dets, 0, SHAPE, segments=segs)
+    assert out[20:90, 100:130].all()  # the uncovered neighbour's box
+    assert not out[10:30, 10:30].any()  # covered: its segment is already an obstacle
+    assert not out[40:72, 40:70].any()  # the target's duplicate is no obstacle
+    assert out.sum() == 30 * 70
+    # depth: the wall behind the neighbour (1 m further) is dropped, no-depth pixels too
+    depth = np.full(SHAPE, 2.0)
+    depth[30:80, 105:125] = 0.8
+    depth[20:25, 100:130] = np.nan
+    out = box_obstacles(dets, 0, SHAPE, segments=segs, depth=depth)
+    assert out[30:80, 105:125].all() and out.sum() == 50 * 20
+    assert not box_obstacles(_dets((40, 40, 70, 70)), 0, SHAPE).any()
 
 
 def test_depth_segment_separates_touching_objects() -> None:

@@ -34,6 +34,25 @@ def test_one_item_is_delivered_through_every_state(make_rig) -> None:
     assert res.grasp is not None and res.grasp.posture == "upright"
     gates = rig.log.of_kind("gate")
     assert gates and all(g["verdict"] == "accepted" for g in gates)
+    # grip force from the catalogue mass (337 g x 80 N/kg), the paper's 20 N at least
+    (close,) = [g for g in rig.log.of_kind("gripper") if g["command"] == "close"]
+    assert close["force_n"] == pytest.approx(max(20.0, 80.0 * 0.337))
+    # released fully open; the arm rose above the placed items before swinging back
+    assert rig.world.gripper.width_mm() > 84.0
+    table_in_arm = rig.task.site.table_top_z - rig.task._arm2world()[2, 3]
+    last_linear = [g for g in gates if g["command"] == "move_l"][-1]
+    assert last_linear["tcp"][2] == pytest.approx(table_in_arm + 0.30, abs=1e-6)
+    assert gates[-1]["command"] == "move_j"
+
+
+def test_grip_force_grows_with_the_item_mass(make_rig) -> None:
+    rig = make_rig(items=("cereal",))
+    task = rig.task
+    assert task.grip_force("cereal") == 20.0  # 32 g: the paper's 20 N
+    assert task.grip_force("cleaner_spray") == pytest.approx(80.0 * 0.550)
+    assert task.grip_force("not_in_the_catalogue") == 20.0
+    task.item_masses_kg["anvil"] = 50.0
+    assert task.grip_force("anvil") == task.robot.gripper.force_n[1]  # the device's limit
 
 
 def test_left_camera_down_switches_to_the_right_sensor(make_rig) -> None:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lightgrasp.bench.frames import SAVE_FRAMES, save_attempt_frames
 from lightgrasp.bench.progress import progress_bar
 from lightgrasp.bench.records import AttemptRecord, BenchMeta, now_iso
 from lightgrasp.bench.report import load_results, write_results
@@ -43,6 +44,7 @@ class BenchOptions:
     show_progress: bool = True
     pipeline: str | None = None  # --perception model: overrides task.perception.pipeline
     models_dir: Path | None = None
+    save_frames: str = "none"  # none | failed | all: the attempts' camera frames
 
 
 def trial_seed(seed: int, level: int, trial: int) -> int:
@@ -159,6 +161,10 @@ def run_benchmark(
     from lightgrasp.bench.hardware import PowerMeter, hardware_report, resolve_power
     from lightgrasp.sim import make_scene
 
+    if opts.save_frames not in SAVE_FRAMES:
+        raise InputError(
+            f"save_frames must be one of {', '.join(SAVE_FRAMES)}: {opts.save_frames!r}"
+        )
     perceiver = make_sim_perceiver(
         opts.perception, task_cfg, pipeline=opts.pipeline, models_dir=opts.models_dir
     )
@@ -219,6 +225,12 @@ def run_benchmark(
                 wall, motion = time.perf_counter() - t0, world.sim_time - s0
                 ann = _save_annotation(out, level, name, res) if trial == 1 else None
                 rec = _record(level, trial, scene.seed, res, world, wall, motion, ann)
+                if opts.save_frames == "all" or (opts.save_frames == "failed" and not rec.success):
+                    save_attempt_frames(
+                        out / "frames" / f"level{level}_trial{trial}_{name}",
+                        res,
+                        {"outcome": rec.outcome, "reason": rec.failure_reason, "seed": scene.seed},
+                    )
                 records.append(rec)
                 bar.update(f"L{level} t{trial} {name}: {rec.outcome}")
                 bar.advance()

@@ -64,5 +64,6 @@ def build_sim_task(
         task_cfg=task_cfg,
         site=site,
         log=log,
+        item_masses_kg=catalogue.masses_kg(),
     )
     return SimTask(world, task, gated, log)

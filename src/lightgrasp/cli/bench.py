@@ -69,6 +69,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="run the fault campaign instead: each injected fault on each level "
         "must end in its expected outcome (writes faults.json / faults.md)",
     )
+    p.add_argument(
+        "--save-frames",
+        default="none",
+        choices=("none", "failed", "all"),
+        help="write each failed (or every) attempt's near view to OUT/frames/: RGB, depth "
+        ".npy, camera JSON, masks (replayable with lightgrasp detect); default none",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -140,6 +147,7 @@ def run(args: argparse.Namespace) -> int:
         show_progress=not args.no_progress and not args.json,
         pipeline=args.pipeline,
         models_dir=args.models,
+        save_frames=args.save_frames,
     )
     data = run_benchmark(
         opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue

@@ -116,6 +116,10 @@ class ItemCatalogue:
     def names(self) -> tuple[str, ...]:
         return tuple(i.name for i in self.items)
 
+    def masses_kg(self) -> dict[str, float]:
+        """Item name -> mass (kg), for the task's grip force."""
+        return {item.name: item.mass_kg for item in self.items}
+
     def get(self, name: str) -> ItemSpec:
         for item in self.items:
             if item.name == name:

@@ -40,7 +40,9 @@ class MotionConfig:
     lift_height_m: float
     place_clearance_m: float
     carry_clearance_m: float
+    return_clearance_m: float
     grip_force_n: float
+    grip_force_per_kg_n: float
     settle_s: float
 
 
@@ -97,7 +99,9 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
         lift_height_m=m.number("lift_height_m", lo=0.0, hi=0.3),
         place_clearance_m=m.number("place_clearance_m", lo=0.0, hi=0.1),
         carry_clearance_m=m.number("carry_clearance_m", 0.08, lo=0.0, hi=0.5),
+        return_clearance_m=m.number("return_clearance_m", 0.30, lo=0.0, hi=1.0),
         grip_force_n=m.number("grip_force_n", 20.0, lo=0.0, hi=2000.0),
+        grip_force_per_kg_n=m.number("grip_force_per_kg_n", 0.0, lo=0.0, hi=2000.0),
         settle_s=m.number("settle_s", 0.3, lo=0.0, hi=10.0),
     )
     m.done()

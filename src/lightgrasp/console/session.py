@@ -157,6 +157,7 @@ def sim_backend(
         task_cfg=task_cfg,
         site=site,
         log=log,
+        item_masses_kg=catalogue.masses_kg(),
     )
     return Backend(task, log, gated, scene.names(), world.camera, world.base, world, world.close)
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from lightgrasp.errors import InputError
-from lightgrasp.perception.detections import Detections, box_mask
+from lightgrasp.perception.detections import Detections
 from lightgrasp.perception.models.files import (
     DEFAULT_PIPELINE,
     PIPELINES,
@@ -37,6 +37,7 @@ from lightgrasp.perception.models.prompt import (
     MaskCheck,
     MaskLimits,
     MaskRejectedError,
+    box_obstacles,
     choose_prompted,
     crop_region,
     validate_mask,
@@ -338,8 +339,7 @@ class PerceptionPipeline:
                     min_depth=self.min_depth, max_depth=self.max_depth,
                 )  # fmt: skip
                 clk.lap("fallback")
-                others = [box_mask(b, shape) for i, b in enumerate(dets.xyxy) if i != target]
-                obstacles = np.any(others, axis=0) if others else np.zeros(shape, bool)
+                obstacles = box_obstacles(dets, target, shape, depth=depth)
             else:
                 crop = self.pipeline == "two-stage-crop"
                 if crop:
@@ -352,7 +352,10 @@ class PerceptionPipeline:
                 segs = self._forward(self.segmenter, img, clk, "segmenter", region)
                 k = choose_prompted(segs, box)
                 mask = segs.masks[k]  # type: ignore[index]
-                obstacles = _union(segs.masks, shape)
+                # the segments, and the other detections no segment covers (outside a crop)
+                obstacles = _union(segs.masks, shape) | box_obstacles(
+                    dets, target, shape, segments=segs.masks, depth=depth
+                )
             check = validate_mask(mask, box, self.limits)
             clk.lap("prompt")
         except MaskRejectedError as exc:

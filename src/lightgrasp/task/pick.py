@@ -10,7 +10,7 @@ passes the :class:`~lightgrasp.task.gate.GatedArm`.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
@@ -86,6 +86,8 @@ class AttemptResult:
     grasp: Grasp | None = None
     camera_side: str = ""
     near: Detection | None = None
+    last_frame: Frame | None = None  # the attempt's last captured frame (any view)
+    last_cam2base: np.ndarray | None = None  # its camera pose when it was captured
     states: list[str] = field(default_factory=list)
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -110,6 +112,7 @@ class PickAndPlace:
         task_cfg: TaskConfig,
         site: Site,
         log: EventLog,
+        item_masses_kg: Mapping[str, float] | None = None,
     ) -> None:
         self.arm = arm
         self.gripper = gripper
@@ -121,6 +124,7 @@ class PickAndPlace:
         self.cfg = task_cfg
         self.site = site
         self.log = log
+        self.item_masses_kg = dict(item_masses_kg or {})
         self.next_slot = 0
         self.halted: Outcome | None = None
         self._mobile2arm = mobile2arm_base(robot_cfg)
@@ -130,6 +134,14 @@ class PickAndPlace:
     def _enter(self, result: AttemptResult, state: State, **fields: Any) -> None:
         result.states.append(state.value)
         self.log.add("state", state=state.value, item=result.item, **fields)
+
+    def grip_force(self, item: str) -> float:
+        """Squeeze force (N) for ``item``: ``motion.grip_force_n``, more for heavy items
+        (``grip_force_per_kg_n`` x its mass when known), within the gripper's range."""
+        m = self.cfg.motion
+        force = max(m.grip_force_n, m.grip_force_per_kg_n * self.item_masses_kg.get(item, 0.0))
+        lo, hi = self.robot.gripper.force_n
+        return float(min(max(force, lo), hi))
 
     def _arm2world(self) -> np.ndarray:
         return mobile2world(self.base.pose()) @ self._mobile2arm
@@ -150,6 +162,8 @@ class PickAndPlace:
             if side != primary:
                 self.log.add("fallback", what="camera", used=side)
             result.camera_side = side
+            result.last_frame = frame
+            result.last_cam2base = self.arm.flange_pose() @ frame.cam2flange
             return frame
         raise TaskFault(Outcome.CAMERA_FAULT, "no camera sensor available: maintenance required")
 
@@ -336,9 +350,14 @@ class PickAndPlace:
         self._move_j(q_pre)
         self._move_l_tcp(grasp.tcp2base)
         self._enter(result, State.GRASP)
-        grip = self.gripper.close(force_n=m.grip_force_n)
+        force = self.grip_force(item)
+        grip = self.gripper.close(force_n=force)
         self.log.add(
-            "gripper", command="close", object_detected=grip.object_detected, width_mm=grip.width_mm
+            "gripper",
+            command="close",
+            force_n=force,
+            object_detected=grip.object_detected,
+            width_mm=grip.width_mm,
         )
         if not grip.object_detected:
             raise TaskFault(Outcome.GRASP_FAILED, "gripper closed without an object")
@@ -396,9 +415,10 @@ class PickAndPlace:
         above[2, 3] += m.pregrasp_distance_m * 0.6
         self._move_l_tcp(above)
         self._move_l_tcp(place)
-        self.gripper.open(
-            width_mm=min(grasp.opening_width_m * 1000.0 + 10.0, self.robot.gripper.stroke_mm[1])
-        )
+        # Release fully open: an item that turned in the fingers (or a ring held by its
+        # wall, one finger through the hole) must not stay on a finger as the arm backs
+        # off. The slots are far enough apart for the full stroke.
+        self.gripper.open()
         self.next_slot += 1
         # -- return ---------------------------------------------------------------------------
         self._enter(result, State.RETURN)
@@ -409,6 +429,13 @@ class PickAndPlace:
             back[:3, 3] -= m.pregrasp_distance_m * grasp.approach
             back[2, 3] += 0.02
         self._move_l_tcp(back)
+        # straight up above the placed items before the joint-space move swings the arm
+        clear = back.copy()
+        clear[2, 3] = min(
+            max(back[2, 3], table_in_arm + m.return_clearance_m), self.robot.envelope.z[1]
+        )
+        if clear[2, 3] > back[2, 3] + 1e-3:
+            self._move_l_tcp(clear)
         self._move_j(self.site.observe_q_array)
         self._move_base(self.site.start)
         self._enter(result, State.DONE)

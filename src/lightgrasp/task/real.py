@@ -205,6 +205,7 @@ def build_run(
         task_cfg=task_cfg,
         site=site,
         log=log,
+        item_masses_kg=catalogue.masses_kg(),
     )
     return RealRun(task, devices, log, printer, site, robot_cfg, catalogue)
 

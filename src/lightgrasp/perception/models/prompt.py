@@ -145,3 +145,59 @@ def _at_least(lo: float, hi: float, size: float, limit: float) -> tuple[float, f
         shift = max(0.0, -lo) - max(0.0, hi - limit)
         lo, hi = lo + shift, hi + shift
     return lo, hi
+
+
+def box_obstacles(
+    dets: Detections,
+    target: int,
+    shape: tuple[int, int],
+    *,
+    segments: np.ndarray | None = None,
+    depth: np.ndarray | None = None,
+    same_object_iou: float = 0.5,
+    depth_extent_m: float = 0.15,
+) -> np.ndarray:
+    """The other detections as obstacles where no segment covers them: (H, W) bool.
+
+    A crop segmenter sees only the region around the target, so a neighbour outside
+    the crop (an upright bottle beside a lying soap, where the wrist camera comes down)
+    would be missing from the obstacles. Each detection other than ``target`` whose box
+    is not explained by one of ``segments`` (a mask whose tight box has IoU >
+    ``same_object_iou`` with it) and is not the target itself (box IoU >
+    ``same_object_iou``, or lying within the target's box) contributes its box. With
+    ``depth``, a box keeps only its pixels with depth at most ``depth_extent_m`` behind
+    its nearest surface (5th percentile), dropping the wall behind the object.
+    """
+    out = np.zeros(shape, bool)
+    others = [i for i in range(len(dets)) if i != target]
+    if not others:
+        return out
+    boxes = dets.xyxy[others]
+    tbox = dets.xyxy[target : target + 1]
+    inter_w = np.clip(
+        np.minimum(boxes[:, 2], tbox[0, 2]) - np.maximum(boxes[:, 0], tbox[0, 0]), 0, None
+    )
+    inter_h = np.clip(
+        np.minimum(boxes[:, 3], tbox[0, 3]) - np.maximum(boxes[:, 1], tbox[0, 1]), 0, None
+    )
+    inside = inter_w * inter_h / np.maximum(box_area(boxes), 1e-9)
+    same = (box_iou(boxes, tbox)[:, 0] > same_object_iou) | (inside > 0.9)
+    covered = np.zeros(len(others), bool)
+    if segments is not None and len(segments):
+        covered = (box_iou(boxes, mask_to_box(segments)) > same_object_iou).any(axis=1)
+    for b in boxes[~same & ~covered]:
+        x1, y1, x2, y2 = box_pixels(b, shape)
+        if x2 <= x1 or y2 <= y1:
+            continue
+        if depth is None:
+            out[y1:y2, x1:x2] = True
+            continue
+        z = np.asarray(depth[y1:y2, x1:x2], dtype=float)
+        with np.errstate(invalid="ignore"):
+            ok = np.isfinite(z) & (z > 0)
+        if not ok.any():
+            continue
+        near = float(np.percentile(z[ok], 5))
+        with np.errstate(invalid="ignore"):
+            out[y1:y2, x1:x2] |= ok & (z <= near + depth_extent_m)
+    return out
