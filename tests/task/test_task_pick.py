@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lightgrasp.task import Outcome, State
-from lightgrasp.task.pick import upright_tool_rotation, wrist_turn_away
+from lightgrasp.task.pick import upright_tool_rotation, wrist_turn_to
 
 
 def test_one_item_is_delivered_through_every_state(make_rig) -> None:
@@ -99,16 +99,28 @@ def test_upright_tool_rotation_is_the_design_frame() -> None:
     assert np.allclose(R[:, 0], [0, 1, 0]) and np.isclose(np.linalg.det(R), 1.0)
 
 
-@pytest.mark.parametrize(
-    "away, expect_y",
-    [(None, (-1.0, 0.0)), (np.array([0.0, 1.0, 0.0]), (0.0, -1.0))],
-)
-def test_wrist_turn_points_the_camera_away(away, expect_y) -> None:
-    # top-down tool, closing along base x, camera (tool y) pointing to +y
-    R = np.column_stack([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]])
-    R = np.column_stack([R[:, 0], np.cross(R[:, 2], R[:, 0]), R[:, 2]])
-    turn = wrist_turn_away(R, away)
+@pytest.mark.parametrize("angle_deg", [0.0, 30.0, 90.0, -135.0, 180.0])
+def test_wrist_turn_points_tool_y_along_a_direction(angle_deg) -> None:
     from lightgrasp.geometry import rot_z
 
-    y = (rot_z(turn) @ R)[:2, 1]
-    assert np.allclose(y, expect_y, atol=1e-9)
+    # top-down tool, closing along base x, camera (tool y) pointing to -y
+    R = np.column_stack([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]])
+    a = np.radians(angle_deg)
+    turn = wrist_turn_to(R, np.array([np.cos(a), np.sin(a), 0.0]))
+    assert -np.pi < turn <= np.pi
+    assert np.allclose((rot_z(turn) @ R)[:2, 1], [np.cos(a), np.sin(a)], atol=1e-9)
+
+
+def test_joint6_turns_a_top_down_tool_the_other_way(configs) -> None:
+    """The place step's sign: +d on joint 6 of a top-down tool turns it by -d about
+    the vertical (joint 6 is the flange z, pointing down)."""
+    from lightgrasp.geometry import rot_z
+    from lightgrasp.kinematics import arm_from_config, forward
+
+    model = arm_from_config(configs[0].arm)
+    q = np.array([0.275, -3.086, -4.837, 3.21, np.pi / 2, 5.279])  # a place pose
+    R = forward(q, model)[:3, :3]
+    assert R[2, 2] < -0.99
+    q2 = q.copy()
+    q2[5] -= 0.7
+    assert np.allclose(forward(q2, model)[:3, :3], rot_z(0.7)[:3, :3] @ R, atol=1e-6)

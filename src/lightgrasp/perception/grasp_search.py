@@ -16,6 +16,7 @@ from lightgrasp.perception.grasp_setup import (
     MIN_OBSTACLE_HITS,
     MIN_PINCH_M,
     MIN_SLAB_POINTS,
+    PAD_MARGIN_M,
     SELF_MARGIN_M,
     TOP_BAND_M,
     Candidate,
@@ -190,7 +191,13 @@ class GraspSearch:
         notes: list[str] = []
         if c.kind == "top":
             local_top = gg.quantiles(Z, (0.99,))[0]
-            depth_in = min(0.6 * st.fd, 0.5 * max(local_top - st.z_bottom, 0.0))
+            # Fingertips just below the object's mid-height: a lying cylinder pinched on
+            # a chord above its equator is squeezed out downwards and rolls away when
+            # released. Within the pads' length, and above the object's bottom.
+            height = max(local_top - st.z_bottom, 0.0)
+            depth_in = min(
+                st.fd - PAD_MARGIN_M, 0.5 * height + PAD_MARGIN_M, height - st.support_margin
+            )
             if depth_in < MIN_PINCH_M:
                 return Evaluation(
                     c,

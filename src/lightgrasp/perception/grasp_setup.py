@@ -17,6 +17,7 @@ HIDDEN_COS = 0.3  # |closing . view| above this: the far side is partly hidden
 TOP_BAND_M = 0.005  # points this close to the top locate the object's middle (its crest)
 MIN_CURVATURE = 5.0  # 1/m: a top profile z = a w^2 + ... with a < -this is a crest
 MIN_PINCH_M = 0.004  # a top grasp must reach at least this far down the object
+PAD_MARGIN_M = 0.006  # top grasps: fingertips this far below mid-height, pads this far in
 SELF_MARGIN_M = 0.003  # the fingers' own volume, grown by this, must miss the object
 
 

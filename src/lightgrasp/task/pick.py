@@ -55,7 +55,7 @@ from lightgrasp.task.poses import (
     midway,
     upright_tool_rotation,
     wrist_camera_box,
-    wrist_turn_away,
+    wrist_turn_to,
 )
 from lightgrasp.task.site import Site
 
@@ -403,11 +403,15 @@ class PickAndPlace:
         place = carry.copy()
         if grasp.approach[2] < -0.5:
             # Held from above: roll the wrist (joint 6 only, a turn about the vertical) so
-            # the wrist camera (tool +y) does not come down on items already placed.
-            turn = wrist_turn_away(place[:3, :3], self._previous_slot_dir(P_slot))
-            if turn != 0.0:
+            # tool y points back at the robot: the wrist camera (tool +y) stays off the
+            # items already placed beside this slot, and an item held across its long
+            # axis (a lying bottle) lies across the row of slots, not into its neighbours.
+            turn = wrist_turn_to(place[:3, :3], np.array([-1.0, 0.0, 0.0]))
+            if abs(turn) > 1e-6:
+                # joint 6 turns about the flange z, which points down here: +d on the
+                # joint is a turn of -d about the vertical
                 q = self.arm.joint_positions().copy()
-                q[5] = self._wrap_into_limits(q[5] + turn, 5)
+                q[5] = self._wrap_into_limits(q[5] - turn, 5)
                 self._move_j(q)
                 place[:3, :3] = rot_z(turn) @ place[:3, :3]
         place[:3, 3] = P_slot_base + np.array([0.0, 0.0, h_grasp + m.place_clearance_m])
@@ -439,16 +443,6 @@ class PickAndPlace:
         self._move_j(self.site.observe_q_array)
         self._move_base(self.site.start)
         self._enter(result, State.DONE)
-
-    def _previous_slot_dir(self, P_slot_world: np.ndarray) -> np.ndarray | None:
-        """Horizontal direction (arm base frame) from this slot to the last used one."""
-        if self.next_slot == 0:
-            return None
-        prev = self.site.delivery_slots[(self.next_slot - 1) % len(self.site.delivery_slots)]
-        P_prev = np.array([prev[0], prev[1], P_slot_world[2]])
-        world2arm = invert(self._arm2world())
-        d = transform_points(world2arm, P_prev) - transform_points(world2arm, P_slot_world)
-        return d / max(float(np.linalg.norm(d)), 1e-9)
 
     def _wrap_into_limits(self, value: float, joint: int) -> float:
         lo, hi = self.model.joint_limits[joint]

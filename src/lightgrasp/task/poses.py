@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from lightgrasp.config.robot import RobotConfig
-from lightgrasp.geometry import invert, rot_z
+from lightgrasp.geometry import invert
 from lightgrasp.hardware.protocols import BasePose
 
 
@@ -25,19 +25,13 @@ def midway(a: BasePose, b: BasePose) -> BasePose:
     return BasePose(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), a.yaw + 0.5 * dyaw)
 
 
-def wrist_turn_away(R: np.ndarray, away_from: np.ndarray | None) -> float:
-    """Turn about the vertical (0, +-pi/2 or pi) that points tool y of a top-down
-    orientation ``R`` away from the horizontal direction ``away_from`` (or towards the
-    robot, -x, when None); smaller turns win ties."""
-    target = -np.array([1.0, 0.0, 0.0]) if away_from is None else -np.asarray(away_from)
-    target = target[:2] / max(float(np.linalg.norm(target[:2])), 1e-9)
-    best, best_score = 0.0, -np.inf
-    for turn in (0.0, np.pi / 2, -np.pi / 2, np.pi):
-        y = (rot_z(turn) @ R)[:2, 1]
-        score = float(np.dot(y, target)) - 0.25 * abs(turn) / np.pi
-        if score > best_score + 1e-9:
-            best, best_score = turn, score
-    return best
+def wrist_turn_to(R: np.ndarray, direction: np.ndarray) -> float:
+    """The turn about the vertical, in (-pi, pi], that points tool y of a top-down
+    orientation ``R`` along the horizontal ``direction``."""
+    y = np.asarray(R, float)[:2, 1]
+    d = np.asarray(direction, float)[:2]
+    turn = float(np.arctan2(d[1], d[0]) - np.arctan2(y[1], y[0]))
+    return float((turn + np.pi) % (2 * np.pi) - np.pi) if turn != np.pi else turn
 
 
 def wrist_camera_box(robot_cfg: RobotConfig) -> tuple[np.ndarray, np.ndarray]:
