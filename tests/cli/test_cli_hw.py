@@ -86,7 +86,8 @@ def test_dry_run_pick_prints_the_command_sequence(capsys) -> None:
     out = capsys.readouterr().out
     assert code == 0, out
     assert "rtde_c.moveJ(q=[" in out and "rtde_c.moveL(pose=[" in out
-    assert "SET POS 255 SPE 255 FOR 0 GTO 1" in out and "POST mission_queue" in out
+    # close with 337 g x 80 N/kg = 26.96 N: FOR 8 on the 20-235 N scale
+    assert "SET POS 255 SPE 255 FOR 8 GTO 1" in out and "POST mission_queue" in out
     assert out.index("-- detect_far") < out.index("-- approach") < out.index("-- done")
     assert out.strip().splitlines()[-1].startswith("dry run: ")
     assert "soup_can: delivered" in out

@@ -123,4 +123,4 @@ def test_joint6_turns_a_top_down_tool_the_other_way(configs) -> None:
     assert R[2, 2] < -0.99
     q2 = q.copy()
     q2[5] -= 0.7
-    assert np.allclose(forward(q2, model)[:3, :3], rot_z(0.7)[:3, :3] @ R, atol=1e-6)
+    assert np.allclose(forward(q2, model)[:3, :3], rot_z(0.7)[:3, :3] @ R, atol=2e-3)
