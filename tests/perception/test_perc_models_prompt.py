@@ -111,19 +111,22 @@ def test_box_obstacles_adds_neighbours_no_segment_covers() -> None:
     # target 0; neighbour 1 outside the crop (no segment); 2 covered by a segment;
     # 3 a second detection of the target itself
     dets = _dets((40, 40, 70, 70), (100, 20, 130, 90), (10, 10, 30, 30), (41, 42, 69, 71))
-    segs = np.stack([_rect(42, 42, 68, 68), _rect(11, 11, 29, 29)])
-    out = box_obstacles(dets, 0, SHAPE, segments=segs)
-    assert out[20:90, 100:130].all()  # the uncovered neighbour's box
+    segs = np.array([[42, 42, 68, 68], [11, 11, 29, 29]], float)  # the segments' boxes
+    out = box_obstacles(dets, 0, SHAPE, segment_boxes=segs)
+    assert out[20:90:2, 100:130:2].all()  # the uncovered neighbour's box (every 2nd px)
     assert not out[10:30, 10:30].any()  # covered: its segment is already an obstacle
     assert not out[40:72, 40:70].any()  # the target's duplicate is no obstacle
-    assert out.sum() == 30 * 70
+    assert out.sum() == 15 * 35
     # depth: the wall behind the neighbour (1 m further) is dropped, no-depth pixels too
     depth = np.full(SHAPE, 2.0)
     depth[30:80, 105:125] = 0.8
     depth[20:25, 100:130] = np.nan
-    out = box_obstacles(dets, 0, SHAPE, segments=segs, depth=depth)
-    assert out[30:80, 105:125].all() and out.sum() == 50 * 20
+    out = box_obstacles(dets, 0, SHAPE, segment_boxes=segs, depth=depth)
+    assert out[30:80:2, 106:125:2].all() and out.sum() == 25 * 10
     assert not box_obstacles(_dets((40, 40, 70, 70)), 0, SHAPE).any()
+    # beyond reach (1.5 x the target's 10 px = 15 px from its box): not an obstacle
+    assert not box_obstacles(_dets((10, 10, 20, 20), (70, 70, 80, 80)), 0, SHAPE).any()
+    assert box_obstacles(_dets((10, 10, 20, 20), (30, 10, 40, 20)), 0, SHAPE).any()
 
 
 def test_depth_segment_separates_touching_objects() -> None:

@@ -354,7 +354,7 @@ class PerceptionPipeline:
                 mask = segs.masks[k]  # type: ignore[index]
                 # the segments, and the other detections no segment covers (outside a crop)
                 obstacles = _union(segs.masks, shape) | box_obstacles(
-                    dets, target, shape, segments=segs.masks, depth=depth
+                    dets, target, shape, segment_boxes=segs.xyxy, depth=depth
                 )
             check = validate_mask(mask, box, self.limits)
             clk.lap("prompt")

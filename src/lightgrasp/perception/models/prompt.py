@@ -152,52 +152,73 @@ def box_obstacles(
     target: int,
     shape: tuple[int, int],
     *,
-    segments: np.ndarray | None = None,
+    segment_boxes: np.ndarray | None = None,
     depth: np.ndarray | None = None,
     same_object_iou: float = 0.5,
     depth_extent_m: float = 0.15,
+    reach: float = 1.5,
 ) -> np.ndarray:
     """The other detections as obstacles where no segment covers them: (H, W) bool.
 
     A crop segmenter sees only the region around the target, so a neighbour outside
     the crop (an upright bottle beside a lying soap, where the wrist camera comes down)
     would be missing from the obstacles. Each detection other than ``target`` whose box
-    is not explained by one of ``segments`` (a mask whose tight box has IoU >
-    ``same_object_iou`` with it) and is not the target itself (box IoU >
+    is not explained by a segment (one of ``segment_boxes``, xyxy, with IoU >
+    ``same_object_iou``) and is not the target itself (box IoU >
     ``same_object_iou``, or lying within the target's box) contributes its box. With
     ``depth``, a box keeps only its pixels with depth at most ``depth_extent_m`` behind
-    its nearest surface (5th percentile), dropping the wall behind the object.
+    its nearest surface (5th percentile), dropping the wall behind the object. Only
+    boxes within ``reach`` x the target box's larger side of it count (where the
+    fingers and the wrist camera can come; farther ones would only cost time).
     """
     out = np.zeros(shape, bool)
-    others = [i for i in range(len(dets)) if i != target]
-    if not others:
+    xyxy = np.asarray(dets.xyxy, dtype=float)
+    if len(xyxy) < 2:
         return out
-    boxes = dets.xyxy[others]
-    tbox = dets.xyxy[target : target + 1]
-    inter_w = np.clip(
-        np.minimum(boxes[:, 2], tbox[0, 2]) - np.maximum(boxes[:, 0], tbox[0, 0]), 0, None
+    boxes = np.delete(xyxy, target, axis=0)
+    t = xyxy[target]
+
+    def iou_with(bs: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        iw = np.clip(np.minimum(bs[:, 2], b[2]) - np.maximum(bs[:, 0], b[0]), 0, None)
+        ih = np.clip(np.minimum(bs[:, 3], b[3]) - np.maximum(bs[:, 1], b[1]), 0, None)
+        inter = iw * ih
+        area = (bs[:, 2] - bs[:, 0]) * (bs[:, 3] - bs[:, 1])
+        union = area + (b[2] - b[0]) * (b[3] - b[1]) - inter
+        return inter / np.maximum(union, 1e-9), inter / np.maximum(area, 1e-9)
+
+    iou, inside = iou_with(boxes, t)
+    r = reach * max(t[2] - t[0], t[3] - t[1])
+    far = (
+        (boxes[:, 0] > t[2] + r)
+        | (boxes[:, 2] < t[0] - r)
+        | (boxes[:, 1] > t[3] + r)
+        | (boxes[:, 3] < t[1] - r)
     )
-    inter_h = np.clip(
-        np.minimum(boxes[:, 3], tbox[0, 3]) - np.maximum(boxes[:, 1], tbox[0, 1]), 0, None
-    )
-    inside = inter_w * inter_h / np.maximum(box_area(boxes), 1e-9)
-    same = (box_iou(boxes, tbox)[:, 0] > same_object_iou) | (inside > 0.9)
-    covered = np.zeros(len(others), bool)
-    if segments is not None and len(segments):
-        covered = (box_iou(boxes, mask_to_box(segments)) > same_object_iou).any(axis=1)
-    for b in boxes[~same & ~covered]:
-        x1, y1, x2, y2 = box_pixels(b, shape)
+    keep = ~((iou > same_object_iou) | (inside > 0.9) | far)
+    if keep.any() and segment_boxes is not None and len(segment_boxes):
+        seg = np.asarray(segment_boxes, dtype=float)
+        for i in np.flatnonzero(keep):
+            if (iou_with(seg, boxes[i])[0] > same_object_iou).any():
+                keep[i] = False  # a segment covers it: already an obstacle
+    h, w = shape
+    for b in boxes[keep]:
+        x1, y1 = max(int(np.floor(b[0])), 0), max(int(np.floor(b[1])), 0)
+        x2, y2 = min(int(np.ceil(b[2])), w), min(int(np.ceil(b[3])), h)
         if x2 <= x1 or y2 <= y1:
             continue
+        # every other pixel in each direction: a box is a coarse stand-in for the
+        # object, and a quarter of its points keeps the planner's checks cheap
         if depth is None:
-            out[y1:y2, x1:x2] = True
+            out[y1:y2:2, x1:x2:2] = True
             continue
-        z = np.asarray(depth[y1:y2, x1:x2], dtype=float)
+        z = depth[y1:y2:2, x1:x2:2]
         with np.errstate(invalid="ignore"):
             ok = np.isfinite(z) & (z > 0)
-        if not ok.any():
+        vals = z[ok][:: max(1, int(ok.sum()) // 2000)]  # the 5th percentile of <= ~4000
+        if not vals.size:
             continue
-        near = float(np.percentile(z[ok], 5))
+        k = int(0.05 * (vals.size - 1))
+        near = float(np.partition(vals, k)[k])
         with np.errstate(invalid="ignore"):
-            out[y1:y2, x1:x2] |= ok & (z <= near + depth_extent_m)
+            out[y1:y2:2, x1:x2:2] |= ok & (z <= near + depth_extent_m)
     return out
