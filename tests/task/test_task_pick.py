@@ -99,7 +99,7 @@ def test_upright_tool_rotation_is_the_design_frame() -> None:
     assert np.allclose(R[:, 0], [0, 1, 0]) and np.isclose(np.linalg.det(R), 1.0)
 
 
-@pytest.mark.parametrize("angle_deg", [0.0, 30.0, 90.0, -135.0, 180.0])
+@pytest.mark.parametrize("angle_deg", [0.0, 30.0, 90.0, -90.0, -135.0, 180.0])
 def test_wrist_turn_points_tool_y_along_a_direction(angle_deg) -> None:
     from lightgrasp.geometry import rot_z
 

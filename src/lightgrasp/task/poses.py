@@ -31,7 +31,8 @@ def wrist_turn_to(R: np.ndarray, direction: np.ndarray) -> float:
     y = np.asarray(R, float)[:2, 1]
     d = np.asarray(direction, float)[:2]
     turn = float(np.arctan2(d[1], d[0]) - np.arctan2(y[1], y[0]))
-    return float((turn + np.pi) % (2 * np.pi) - np.pi) if turn != np.pi else turn
+    turn = (turn + np.pi) % (2 * np.pi) - np.pi  # [-pi, pi)
+    return float(np.pi) if turn <= -np.pi + 1e-12 else float(turn)
 
 
 def wrist_camera_box(robot_cfg: RobotConfig) -> tuple[np.ndarray, np.ndarray]:
