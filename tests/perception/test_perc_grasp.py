@@ -280,3 +280,18 @@ def test_wrist_camera_blocked_on_both_sides_means_no_grasp():
     walls = [(2, Box((0.55, s * 0.14, Z0 + 0.095), (0.04, 0.04, 0.19))) for s in (1, -1)]
     with pytest.raises(NoGraspError, match="hit a neighbouring object"):
         _plan([(1, soap), *walls], soap.center, camera_box=_camera_box())
+
+
+def test_precomputed_points_give_the_same_grasp():
+    from lightgrasp.perception import estimate_pose, object_points
+
+    scene = shelf_scene([(1, CAN)], target=CAN.center)
+    mask = scene.labels == 1
+    pose = estimate_pose(mask)
+    pts = object_points(pose, scene.depth, scene.intrinsics, scene.cam2base)
+    args = (mask, scene.depth, scene.intrinsics, scene.cam2base)
+    a = plan_grasp(*args, gripper=GRIPPER)
+    b = plan_grasp(*args, gripper=GRIPPER, pose2d=pose, points=pts)
+    assert np.allclose(a.tcp2base, b.tcp2base) and a.strategy == b.strategy
+    with pytest.raises(InputError, match="pose2d"):
+        plan_grasp(*args, gripper=GRIPPER, points=pts)

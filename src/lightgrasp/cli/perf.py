@@ -208,6 +208,7 @@ def _time_frame(pipe: Any, fr: dict[str, Any], robot: Any) -> tuple[dict[str, fl
             gripper=robot.gripper,
             obstacles=obstacles,
             pose2d=pose,
+            points=pts,  # as the task does: one object_points per frame
             min_depth=lo,
             max_depth=hi,
         )

@@ -41,7 +41,13 @@ from lightgrasp.geometry import (
 )
 from lightgrasp.perception import grasp_geometry as gg
 from lightgrasp.perception.grasp_search import Candidate, Evaluation, GraspSearch, Setup
-from lightgrasp.perception.points import check_inputs, object_points, pixel_point, require_points
+from lightgrasp.perception.points import (
+    ObjectPoints,
+    check_inputs,
+    object_points,
+    pixel_point,
+    require_points,
+)
 from lightgrasp.perception.pose2d import ObjectPose2D, check_mask, estimate_pose
 from lightgrasp.perception.posture import (
     POSTURES,
@@ -222,13 +228,16 @@ def plan_grasp(
     search_step: float = 0.005,
     max_points: int = 2000,
     camera_box: tuple[np.ndarray, np.ndarray] | None = None,
+    points: ObjectPoints | None = None,
 ) -> Grasp:
     """Plan a grasp of the masked object (see the module doc for the strategy).
 
     ``obstacles``: bool / int mask of the other objects (same H x W). ``posture``: None
-    classifies with ``posture_method``. Raises :class:`InputError` on bad inputs,
-    :class:`DepthError` when the object has too little valid depth and
-    :class:`NoGraspError` when no candidate fits.
+    classifies with ``posture_method``. ``points``: the object's points when the caller
+    already has them, from :func:`object_points` with this ``pose2d`` (required then),
+    depth, camera, depth range and ``max_points``; else they are computed here. Raises
+    :class:`InputError` on bad inputs, :class:`DepthError` when the object has too little
+    valid depth and :class:`NoGraspError` when no candidate fits.
     """
     if posture is not None and posture not in POSTURES:
         raise InputError(f"posture must be None or one of {POSTURES}, got {posture!r}")
@@ -238,11 +247,15 @@ def plan_grasp(
             raise InputError(f"{name} must be finite and positive, got {val!r}")
     if not (0 <= min_depth < max_depth):
         raise InputError(f"need 0 <= min_depth < max_depth, got {min_depth}, {max_depth}")
+    if points is not None and pose2d is None:
+        raise InputError("plan_grasp: points need the pose2d they were computed from")
     if pose2d is None:
         pose2d = estimate_pose(mask, enhanced_distance_px=enhanced_distance_px)
     d, c2b = check_inputs(pose2d, depth, intrinsics, cam2base)
     kw = {"min_depth": min_depth, "max_depth": max_depth}
-    pts = object_points(pose2d, d, intrinsics, c2b, max_points=max_points, **kw)
+    pts = points
+    if pts is None:
+        pts = object_points(pose2d, d, intrinsics, c2b, max_points=max_points, **kw)
     require_points(pts)
     notes = list(pose2d.notes)
     posture_res: PostureResult | None = None

@@ -20,13 +20,11 @@ from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.errors import DepthError, InputError, NoGraspError, PerceptionError
 from lightgrasp.geometry import (
-    deproject_pixels,
     invert,
     make_transform,
     matrix_to_pose,
     rot_z,
     transform_points,
-    valid_depth_mask,
 )
 from lightgrasp.hardware.protocols import (
     BasePose,
@@ -46,7 +44,14 @@ from lightgrasp.kinematics import (
     mobile2arm_base,
     mobile2world,
 )
-from lightgrasp.perception import Grasp, plan_grasp
+from lightgrasp.perception import (
+    Grasp,
+    ObjectPoints,
+    ObjectPose2D,
+    estimate_pose,
+    object_points,
+    plan_grasp,
+)
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
 from lightgrasp.task.outcomes import Outcome, State, TaskFault, UnsafeCommandError
@@ -72,6 +77,8 @@ class Detection:
     P_base: np.ndarray  # item centre (median of its 3D points), arm base frame
     P_world: np.ndarray
     time_s: float  # frame in hand -> observation + 3D position
+    pose2d: ObjectPose2D | None = None  # the mask's PCA pose
+    points: ObjectPoints | None = None  # its 3-D points (the grasp planner reuses them)
 
 
 @dataclass
@@ -181,15 +188,14 @@ class PickAndPlace:
                 f"{item} detected with confidence {obs.confidence:.2f} < {threshold:.2f}"
             )
         cam2base = self.arm.flange_pose() @ frame.cam2flange
-        ys, xs = np.nonzero(obs.mask)
-        z = frame.depth[ys, xs].astype(float)
         lo, hi = self.robot.camera.depth_range_m
-        ok = valid_depth_mask(z, min_depth=lo, max_depth=hi)
-        if ok.sum() < 20:
-            raise DepthError(f"{item}: only {int(ok.sum())} valid depth pixels in its mask")
-        uv = np.column_stack([xs[ok], ys[ok]])
-        P_cam = deproject_pixels(uv, z[ok], frame.intrinsics)
-        P_base = np.median(transform_points(cam2base, P_cam), axis=0)
+        pose2d = estimate_pose(obs.mask)
+        pts = object_points(
+            pose2d, frame.depth, frame.intrinsics, cam2base, min_depth=lo, max_depth=hi
+        )
+        if len(pts) < 20:
+            raise DepthError(f"{item}: only {len(pts)} valid depth pixels in its mask")
+        P_base = np.median(pts.P_base, axis=0)
         P_world = transform_points(self._arm2world(), P_base)
         dt = time.perf_counter() - t0
         self.log.add(
@@ -202,7 +208,7 @@ class PickAndPlace:
             P_world=P_world,
             time_s=dt,
         )
-        return Detection(frame, obs, cam2base, P_base, P_world, dt)
+        return Detection(frame, obs, cam2base, P_base, P_world, dt, pose2d, pts)
 
     def _move_j(self, q: np.ndarray) -> None:
         s = self.robot.speeds
@@ -483,6 +489,8 @@ class PickAndPlace:
                 min_depth=self.robot.camera.depth_range_m[0],
                 max_depth=self.robot.camera.depth_range_m[1],
                 camera_box=self._camera_box,
+                pose2d=near.pose2d,
+                points=near.points,
             )
         except NoGraspError as exc:
             raise TaskFault(Outcome.UNREACHABLE, f"no feasible grasp: {exc.reason}") from exc
