@@ -178,17 +178,29 @@ def check_boxes(xyxy: np.ndarray, name: str = "boxes") -> np.ndarray:
 
 
 def box_area(xyxy: np.ndarray) -> np.ndarray:
-    b = check_boxes(xyxy)
-    return np.clip(b[:, 2] - b[:, 0], 0, None) * np.clip(b[:, 3] - b[:, 1], 0, None)
+    return _area(check_boxes(xyxy))
+
+
+def _area(b: np.ndarray) -> np.ndarray:
+    return np.maximum(b[:, 2] - b[:, 0], 0.0) * np.maximum(b[:, 3] - b[:, 1], 0.0)
+
+
+def _intersection(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    iw = np.minimum(a[:, None, 2], b[None, :, 2]) - np.maximum(a[:, None, 0], b[None, :, 0])
+    ih = np.minimum(a[:, None, 3], b[None, :, 3]) - np.maximum(a[:, None, 1], b[None, :, 1])
+    return np.maximum(iw, 0.0) * np.maximum(ih, 0.0)
+
+
+def box_intersection(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Pairwise intersection areas (N, M) of two sets of xyxy boxes."""
+    return _intersection(check_boxes(a, "a"), check_boxes(b, "b"))
 
 
 def box_iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Pairwise IoU (N, M) of two sets of xyxy boxes."""
     a, b = check_boxes(a, "a"), check_boxes(b, "b")
-    lt = np.maximum(a[:, None, :2], b[None, :, :2])
-    rb = np.minimum(a[:, None, 2:], b[None, :, 2:])
-    inter = np.prod(np.clip(rb - lt, 0, None), axis=2)
-    union = box_area(a)[:, None] + box_area(b)[None, :] - inter
+    inter = _intersection(a, b)
+    union = _area(a)[:, None] + _area(b)[None, :] - inter
     return np.where(union > 0, inter / np.maximum(union, 1e-12), 0.0)
 
 

@@ -17,6 +17,7 @@ from lightgrasp.errors import InputError, PerceptionError
 from lightgrasp.perception.detections import (
     Detections,
     box_area,
+    box_intersection,
     box_iou,
     box_pixels,
     box_prompt_scores,
@@ -177,16 +178,10 @@ def box_obstacles(
         return out
     boxes = np.delete(xyxy, target, axis=0)
     t = xyxy[target]
-
-    def iou_with(bs: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        iw = np.clip(np.minimum(bs[:, 2], b[2]) - np.maximum(bs[:, 0], b[0]), 0, None)
-        ih = np.clip(np.minimum(bs[:, 3], b[3]) - np.maximum(bs[:, 1], b[1]), 0, None)
-        inter = iw * ih
-        area = (bs[:, 2] - bs[:, 0]) * (bs[:, 3] - bs[:, 1])
-        union = area + (b[2] - b[0]) * (b[3] - b[1]) - inter
-        return inter / np.maximum(union, 1e-9), inter / np.maximum(area, 1e-9)
-
-    iou, inside = iou_with(boxes, t)
+    seg = np.zeros((0, 4)) if segment_boxes is None else np.asarray(segment_boxes, float)
+    # one IoU call: column 0 the target, the rest the segments
+    iou = box_iou(boxes, np.vstack([t[None], seg.reshape(-1, 4)]))
+    inside = box_intersection(boxes, t)[:, 0] / np.maximum(box_area(boxes), 1e-9)
     r = reach * max(t[2] - t[0], t[3] - t[1])
     far = (
         (boxes[:, 0] > t[2] + r)
@@ -194,16 +189,10 @@ def box_obstacles(
         | (boxes[:, 1] > t[3] + r)
         | (boxes[:, 3] < t[1] - r)
     )
-    keep = ~((iou > same_object_iou) | (inside > 0.9) | far)
-    if keep.any() and segment_boxes is not None and len(segment_boxes):
-        seg = np.asarray(segment_boxes, dtype=float)
-        for i in np.flatnonzero(keep):
-            if (iou_with(seg, boxes[i])[0] > same_object_iou).any():
-                keep[i] = False  # a segment covers it: already an obstacle
-    h, w = shape
+    covered = (iou[:, 1:] > same_object_iou).any(axis=1)  # a segment: already an obstacle
+    keep = ~((iou[:, 0] > same_object_iou) | (inside > 0.9) | far | covered)
     for b in boxes[keep]:
-        x1, y1 = max(int(np.floor(b[0])), 0), max(int(np.floor(b[1])), 0)
-        x2, y2 = min(int(np.ceil(b[2])), w), min(int(np.ceil(b[3])), h)
+        x1, y1, x2, y2 = box_pixels(b, shape)
         if x2 <= x1 or y2 <= y1:
             continue
         # every other pixel in each direction: a box is a coarse stand-in for the
