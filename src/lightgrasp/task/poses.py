@@ -7,6 +7,7 @@ import numpy as np
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.geometry import invert
 from lightgrasp.hardware.protocols import BasePose
+from lightgrasp.kinematics import wrap_to_pi
 
 
 def upright_tool_rotation(approach: np.ndarray) -> np.ndarray:
@@ -30,9 +31,7 @@ def wrist_turn_to(R: np.ndarray, direction: np.ndarray) -> float:
     orientation ``R`` along the horizontal ``direction``."""
     y = np.asarray(R, float)[:2, 1]
     d = np.asarray(direction, float)[:2]
-    turn = float(np.arctan2(d[1], d[0]) - np.arctan2(y[1], y[0]))
-    turn = (turn + np.pi) % (2 * np.pi) - np.pi  # [-pi, pi)
-    return float(np.pi) if turn <= -np.pi + 1e-12 else float(turn)
+    return float(wrap_to_pi(np.arctan2(d[1], d[0]) - np.arctan2(y[1], y[0])))
 
 
 def wrist_camera_box(robot_cfg: RobotConfig) -> tuple[np.ndarray, np.ndarray]:
