@@ -187,7 +187,8 @@ class PickAndPlace:
             raise ItemNotFoundError(
                 f"{item} detected with confidence {obs.confidence:.2f} < {threshold:.2f}"
             )
-        cam2base = self.arm.flange_pose() @ frame.cam2flange
+        cam2base = result.last_cam2base  # the camera pose read when the frame came in
+        assert cam2base is not None
         lo, hi = self.robot.camera.depth_range_m
         pose2d = estimate_pose(obs.mask)
         pts = object_points(
