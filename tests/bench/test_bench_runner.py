@@ -63,12 +63,19 @@ def test_save_frames_writes_a_replayable_near_view(tmp_path, configs) -> None:
     folder = tmp_path / "frames" / "level1_trial1_soup_can"
     info = json.loads((folder / "attempt.json").read_text())
     assert info["outcome"] == "delivered" and info["grasp"]["posture"] == "upright"
-    rgb = cv2.imread(str(folder / "near_rgb.png"))
-    depth = np.load(folder / "near_depth.npy")
+    rgb = cv2.imread(str(folder / "replay" / "near_rgb.png"))
+    depth = np.load(folder / "replay" / "near_depth.npy")
     mask = cv2.imread(str(folder / "near_mask.png"), cv2.IMREAD_GRAYSCALE) > 0
-    truth = cv2.imread(str(folder / "near_truth.png"), cv2.IMREAD_GRAYSCALE) > 0
+    replay = json.loads((folder / "replay" / "near.json").read_text())  # a replay frame
+    labels = cv2.imread(str(folder / "replay" / replay["labels"]), cv2.IMREAD_GRAYSCALE)
+    ids = [int(k) for k, v in replay["names"].items() if v == "soup_can"]
+    truth = np.isin(labels, ids)
     assert rgb.shape[:2] == depth.shape == mask.shape
     assert (mask == truth).all() and mask.sum() == info["near"]["mask_pixels"]  # oracle
+    from lightgrasp.hardware.cameras import ReplayCamera
+
+    replayed = ReplayCamera(folder / "replay").capture("left")  # the folder plays back as a camera
+    assert np.allclose(replayed.depth, depth, equal_nan=True)
     args = type("A", (), {"camera": str(folder / "near_camera.json"), "intrinsics": None,
                           "camera_pose": None})()  # fmt: skip
     intr, cam2base = read_camera(args, depth.shape)

@@ -1,23 +1,25 @@
 """Save the camera frames behind a benchmark attempt (``lightgrasp bench --save-frames``).
 
-One folder per attempt, ``frames/level{L}_trial{T}_{item}/``, holds the near view (the
-frame the grasp was planned on) and, when it differs, the attempt's last captured frame:
+One folder per attempt, ``frames/level{L}_trial{T}_{item}/``:
 
-    near_rgb.png  near_depth.npy  near_camera.json  near_mask.png  near_obstacles.png
-    near_truth.png  (the simulator's ground-truth mask of the item)
+    replay/  the near view (the frame the grasp was planned on) and, when it differs,
+             the attempt's last captured frame, as replay files
+             (:func:`~lightgrasp.hardware.replay.save_replay_frame`: ``near.json``,
+             ``near_rgb.png``, ``near_depth.npy``, ``near_labels.png`` = the simulator's
+             instance map; the folder plays back as a ``replay`` camera)
+    near_camera.json  (intrinsics + cam2base_pose: the ``--camera`` file of ``detect``)
+    near_mask.png  near_obstacles.png  (what the perceiver returned)
     attempt.json  (outcome, reason, detection box and confidence, grasp)
 
-``*_camera.json`` is the ``--camera`` file of ``lightgrasp detect`` / ``pose``, so a
-saved failure replays on its own:
+so a saved failure replays on its own:
 
-    lightgrasp detect frames/level2_trial5_soap/near_rgb.png \\
-        --depth frames/level2_trial5_soap/near_depth.npy \\
+    lightgrasp detect frames/level2_trial5_soap/replay/near_rgb.png \\
+        --depth frames/level2_trial5_soap/replay/near_depth.npy \\
         --camera frames/level2_trial5_soap/near_camera.json --item soap
 """
 
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 from typing import Any
@@ -26,13 +28,16 @@ import numpy as np
 
 from lightgrasp.geometry import matrix_to_pose
 from lightgrasp.hardware.protocols import Frame
+from lightgrasp.hardware.replay import save_replay_frame
 from lightgrasp.io import atomic_write_bytes, atomic_write_text
 from lightgrasp.task.pick import AttemptResult
 
 SAVE_FRAMES = ("none", "failed", "all")
 
 
-def _png(path: Path, image: np.ndarray) -> None:
+def write_png(path: Path, image: np.ndarray) -> bool:
+    """Write an RGB (H, W, 3) or bool (H, W) image as PNG, atomically; False if it cannot
+    be encoded."""
     import cv2
 
     if image.dtype == bool:
@@ -42,31 +47,24 @@ def _png(path: Path, image: np.ndarray) -> None:
     ok, buf = cv2.imencode(".png", image)
     if ok:
         atomic_write_bytes(path, buf.tobytes())
-
-
-def _npy(path: Path, array: np.ndarray) -> None:
-    buf = io.BytesIO()
-    np.save(buf, np.asarray(array, dtype=np.float32))
-    atomic_write_bytes(path, buf.getvalue())
+    return bool(ok)
 
 
 def _write_frame(
     folder: Path, prefix: str, frame: Frame, item: str, cam2base: np.ndarray | None
 ) -> None:
-    _png(folder / f"{prefix}_rgb.png", frame.rgb)
-    _npy(folder / f"{prefix}_depth.npy", frame.depth)
-    k = frame.intrinsics
-    camera: dict[str, Any] = {
-        "intrinsics": {"fx": k.fx, "fy": k.fy, "cx": k.cx, "cy": k.cy},
-        "side": frame.side,
-    }
-    if cam2base is not None:
-        camera["cam2base_pose"] = [float(v) for v in matrix_to_pose(cam2base)]
-    atomic_write_text(folder / f"{prefix}_camera.json", json.dumps(camera, indent=2) + "\n")
     gt = frame.ground_truth
-    if gt is not None:
-        ids = [i for i, name in gt.names.items() if name == item]
-        _png(folder / f"{prefix}_truth.png", np.isin(gt.instance_ids, ids))
+    labels = names = None
+    if gt is not None and int(gt.instance_ids.max(initial=0)) <= 255:
+        labels, names = gt.instance_ids, gt.names
+    save_replay_frame(folder / "replay", prefix, frame, labels=labels, names=names, item=item)
+    if cam2base is not None:
+        k = frame.intrinsics
+        camera = {
+            "intrinsics": {"fx": k.fx, "fy": k.fy, "cx": k.cx, "cy": k.cy},
+            "cam2base_pose": [float(v) for v in matrix_to_pose(cam2base)],
+        }
+        atomic_write_text(folder / f"{prefix}_camera.json", json.dumps(camera, indent=2) + "\n")
 
 
 def save_attempt_frames(folder: Path, res: AttemptResult, record: dict[str, Any]) -> list[str]:
@@ -77,8 +75,8 @@ def save_attempt_frames(folder: Path, res: AttemptResult, record: dict[str, Any]
     if near is not None:
         _write_frame(folder, "near", near.frame, res.item, near.cam2base)
         obs = near.observation
-        _png(folder / "near_mask.png", obs.mask)
-        _png(folder / "near_obstacles.png", obs.obstacles)
+        write_png(folder / "near_mask.png", obs.mask)
+        write_png(folder / "near_obstacles.png", obs.obstacles)
         info["near"] = {
             "confidence": float(obs.confidence),
             "box_xyxy": [float(v) for v in obs.box_xyxy],

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lightgrasp.bench.frames import SAVE_FRAMES, save_attempt_frames
+from lightgrasp.bench.frames import SAVE_FRAMES, save_attempt_frames, write_png
 from lightgrasp.bench.progress import progress_bar
 from lightgrasp.bench.records import AttemptRecord, BenchMeta, now_iso
 from lightgrasp.bench.report import load_results, write_results
@@ -26,7 +26,6 @@ from lightgrasp.bench.simtask import build_sim_task
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.errors import InputError
-from lightgrasp.io import atomic_write_bytes
 from lightgrasp.task import OraclePerceiver, write_jsonl
 from lightgrasp.task.pick import AttemptResult
 
@@ -133,19 +132,13 @@ def _record(
 
 def _save_annotation(out_dir: Path, level: int, item: str, res: AttemptResult) -> str | None:
     """The paper's figure 19/20 view: near frame with contour, PCA axes and grasp."""
-    import cv2
-
     from lightgrasp.task.real import annotated_image
 
     img = annotated_image(res)
     if img is None:
         return None
     rel = Path("images") / f"level{level}_{item}.png"
-    ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
-    if not ok:
-        return None
-    atomic_write_bytes(out_dir / rel, buf.tobytes())
-    return str(rel)
+    return str(rel) if write_png(out_dir / rel, img) else None
 
 
 def run_benchmark(

@@ -73,8 +73,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--save-frames",
         default="none",
         choices=("none", "failed", "all"),
-        help="write each failed (or every) attempt's near view to OUT/frames/: RGB, depth "
-        ".npy, camera JSON, masks (replayable with lightgrasp detect); default none",
+        help="write each failed (or every) attempt's near view to OUT/frames/: replay "
+        "files (RGB, depth .npy, labels), camera JSON, masks (replayable with lightgrasp "
+        "detect or as a replay camera); default none",
     )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
