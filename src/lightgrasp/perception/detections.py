@@ -11,6 +11,7 @@ corner, ``x2, y2`` the bottom-right one, exclusive (a mask pixel ``u`` spans
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -215,11 +216,11 @@ def clip_boxes(xyxy: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 def box_pixels(box: Sequence[float], shape: tuple[int, int]) -> tuple[int, int, int, int]:
     """Integer pixel range ``(x1, y1, x2, y2)`` covered by a box, clipped to (H, W)."""
-    x1, y1, x2, y2 = check_boxes(np.asarray(box))[0]
+    x1, y1, x2, y2 = (float(v) for v in check_boxes(np.asarray(box))[0])
     h, w = shape
-    ix1, iy1 = int(np.clip(np.floor(x1), 0, w)), int(np.clip(np.floor(y1), 0, h))
-    ix2, iy2 = int(np.clip(np.ceil(x2), ix1, w)), int(np.clip(np.ceil(y2), iy1, h))
-    return ix1, iy1, ix2, iy2
+    ix1, iy1 = min(max(math.floor(x1), 0), w), min(max(math.floor(y1), 0), h)
+    ix2, iy2 = min(max(math.ceil(x2), ix1), w), min(max(math.ceil(y2), iy1), h)
+    return int(ix1), int(iy1), int(ix2), int(iy2)
 
 
 def box_mask(box: Sequence[float], shape: tuple[int, int]) -> np.ndarray:
