@@ -125,21 +125,13 @@ def make_scene(
     """
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"seed must be a non-negative integer, got {seed!r}")
-    if items is None:
-        specs = list(catalogue.level(level))
-    else:
-        if not items:
-            raise InputError("items must name at least one item")
-        if len(set(items)) != len(items):
-            raise InputError(f"items must be distinct, got {list(items)}")
-        specs = [catalogue.get(n) for n in items]
+    specs = _scene_specs(level, catalogue, items)
     forced = dict(poses or {})
     for name in forced:
         if name not in {s.name for s in specs}:
             raise InputError(f"poses names {name!r}, which is not among the scene's items")
     rng = np.random.default_rng(int(seed))
-    shelf = world_cfg.shelf
-    row = shelf.row
+    row = world_cfg.shelf.row
 
     chosen = _choose_poses(specs, level, rng, forced)
     yaw_u = rng.uniform(-1.0, 1.0, size=len(specs))
@@ -147,19 +139,51 @@ def make_scene(
     shift_u = float(rng.uniform(-1.0, 1.0))
     depth_u = rng.uniform(-1.0, 1.0, size=len(specs))
 
-    rotations, bounds = [], []
-    yaws = []
-    for spec, pose, u in zip(specs, chosen, yaw_u, strict=True):
-        yaw = float(u) * (row.lying_yaw if pose == "lying" else row.yaw_jitter)
-        R = pose_rotation(spec, pose, yaw)
-        rotations.append(R)
-        bounds.append(item_bounds(spec, R))
-        yaws.append(yaw)
+    yaws = [
+        float(u) * (row.lying_yaw if pose == "lying" else row.yaw_jitter)
+        for pose, u in zip(chosen, yaw_u, strict=True)
+    ]
+    rotations = [
+        pose_rotation(spec, pose, yaw) for spec, pose, yaw in zip(specs, chosen, yaws, strict=True)
+    ]
+    bounds = [item_bounds(spec, R) for spec, R in zip(specs, rotations, strict=True)]
     widths = np.array([hi[1] - lo[1] for lo, hi in bounds])
-    tight = float(widths.sum() + row.min_gap * (len(specs) - 1))
+    extras, y_left = _row_layout(widths, gap_u, shift_u, world_cfg)
+    placed = _place_row(
+        specs, chosen, rotations, bounds, yaws, widths, extras, y_left, depth_u, world_cfg
+    )
+    return SceneSpec(
+        level=int(level),
+        seed=int(seed),
+        items=tuple(placed),
+        board_top_z=world_cfg.shelf.grasp_board_top,
+    )
+
+
+def _scene_specs(
+    level: int, catalogue: ItemCatalogue, items: Sequence[str] | None
+) -> list[ItemSpec]:
+    """The scene's items: the level's catalogue entries, or the named ones in order."""
+    if items is None:
+        return list(catalogue.level(level))
+    if not items:
+        raise InputError("items must name at least one item")
+    if len(set(items)) != len(items):
+        raise InputError(f"items must be distinct, got {list(items)}")
+    return [catalogue.get(n) for n in items]
+
+
+def _row_layout(
+    widths: np.ndarray, gap_u: np.ndarray, shift_u: float, world_cfg: WorldConfig
+) -> tuple[np.ndarray, float]:
+    """Extra gaps between the items and the y of the row's left edge (+y end)."""
+    shelf = world_cfg.shelf
+    row = shelf.row
+    n = len(widths)
+    tight = float(widths.sum() + row.min_gap * (n - 1))
     if tight > row.length:
         raise InputError(
-            f"the {len(specs)} items need {tight:.3f} m of board but the row is "
+            f"the {n} items need {tight:.3f} m of board but the row is "
             f"{row.length:.3f} m long (shelf.row.length in the world config)"
         )
     extras = gap_u * row.extra_gap
@@ -167,9 +191,24 @@ def make_scene(
         extras *= (row.length - tight) / extras.sum()
     total = tight + float(extras.sum())
     max_shift = min(row.shift, 0.5 * (row.length - total))
-    y_left = shelf.center_y + 0.5 * total + shift_u * max_shift
+    return extras, shelf.center_y + 0.5 * total + shift_u * max_shift
 
-    board_top = shelf.grasp_board_top
+
+def _place_row(
+    specs: Sequence[ItemSpec],
+    chosen: Sequence[str],
+    rotations: Sequence[np.ndarray],
+    bounds: Sequence[tuple[np.ndarray, np.ndarray]],
+    yaws: Sequence[float],
+    widths: np.ndarray,
+    extras: np.ndarray,
+    y_left: float,
+    depth_u: np.ndarray,
+    world_cfg: WorldConfig,
+) -> list[PlacedItem]:
+    """Items side by side from ``y_left`` towards -y, each at its drop height."""
+    shelf = world_cfg.shelf
+    row = shelf.row
     x_front, x_back = shelf.front_x, shelf.front_x + shelf.depth - shelf.board_thickness
     placed = []
     y_cursor = y_left
@@ -184,7 +223,7 @@ def make_scene(
         pos = (
             x_c - 0.5 * (lo[0] + hi[0]),
             y_c - 0.5 * (lo[1] + hi[1]),
-            board_top + DROP_HEIGHT - lo[2],
+            shelf.grasp_board_top + DROP_HEIGHT - lo[2],
         )
         q = quat_from_matrix(R)
         placed.append(
@@ -199,4 +238,4 @@ def make_scene(
         )
         if i < len(extras):
             y_cursor = y_lo - row.min_gap - float(extras[i])
-    return SceneSpec(level=int(level), seed=int(seed), items=tuple(placed), board_top_z=board_top)
+    return placed
