@@ -100,12 +100,9 @@ def segmentation_colormap(ids: np.ndarray) -> np.ndarray:
 
 def run_render(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
-    import cv2
-
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.config.robot import load_robot_config
     from lightgrasp.config.world import load_world_config
-    from lightgrasp.hardware.protocols import BasePose
     from lightgrasp.sim import DepthNoise, SimWorld, make_scene
 
     robot_cfg = load_robot_config(args.robot_config)
@@ -113,12 +110,7 @@ def run_render(args: argparse.Namespace) -> int:
     catalogue = load_item_catalogue(args.items_config)
     items = [s.strip() for s in args.items.split(",") if s.strip()] if args.items else None
     scene = make_scene(args.level, args.seed, catalogue, world_cfg, items=items)
-    start = world_cfg.robot.start
-    base = BasePose(
-        start.x if args.base_x is None else args.base_x,
-        start.y if args.base_y is None else args.base_y,
-        start.yaw if args.base_yaw_deg is None else math.radians(args.base_yaw_deg),
-    )
+    base = _render_base_pose(args, world_cfg.robot.start)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -136,37 +128,67 @@ def run_render(args: argparse.Namespace) -> int:
         render_shadows=args.shadows,
     ) as world:
         for side in sides:
-            t0 = time.perf_counter()
-            frame = world.camera.capture(side)
-            dt = time.perf_counter() - t0
-            cv2.imwrite(str(out / f"{side}_rgb.png"), frame.rgb[:, :, ::-1])
-            np.save(out / f"{side}_depth.npy", frame.depth)
-            cv2.imwrite(str(out / f"{side}_depth.png"), depth_colormap(frame.depth))
-            assert frame.ground_truth is not None
-            ids = frame.ground_truth.instance_ids
-            cv2.imwrite(str(out / f"{side}_seg.png"), segmentation_colormap(ids))
-            visible = sorted(frame.ground_truth.names[k] for k in np.unique(ids) if k > 0)
-            print(
-                f"{side}: {frame.rgb.shape[1]}x{frame.rgb.shape[0]} captured in "
-                f"{dt * 1000:.0f} ms; items visible: {', '.join(visible) or 'none'}"
-            )
-        cv2.imwrite(str(out / "overview.png"), world.render_overview()[:, :, ::-1])
-        info = {
-            "level": scene.level,
-            "seed": scene.seed,
-            "base_pose": {"x": base.x, "y": base.y, "yaw": base.yaw},
-            "observe_q": list(world_cfg.robot.observe_q),
-            "items": [
-                {
-                    "name": p.name,
-                    "pose": p.pose,
-                    "position": list(world.item_pose(p.name)[0]),
-                    "quat": list(world.item_pose(p.name)[1]),
-                    "footprint": list(p.footprint),
-                }
-                for p in scene.items
-            ],
-        }
+            _write_side(world, side, out)
+        _write_rgb(out / "overview.png", world.render_overview())
+        info = _scene_info(world, scene, base, world_cfg.robot.observe_q)
         (out / "scene.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
     print(f"wrote {len(sides) * 4 + 2} files to {out}")
     return 0
+
+
+def _render_base_pose(args: argparse.Namespace, start: Any) -> Any:
+    """The robot's start pose with the --base-x / --base-y / --base-yaw-deg overrides."""
+    from lightgrasp.hardware.protocols import BasePose
+
+    return BasePose(
+        start.x if args.base_x is None else args.base_x,
+        start.y if args.base_y is None else args.base_y,
+        start.yaw if args.base_yaw_deg is None else math.radians(args.base_yaw_deg),
+    )
+
+
+def _write_rgb(path: Path, rgb: np.ndarray) -> None:
+    import cv2
+
+    cv2.imwrite(str(path), rgb[:, :, ::-1])
+
+
+def _write_side(world: Any, side: str, out: Path) -> None:
+    """Capture one camera side and write its RGB, depth and instance images."""
+    import cv2
+
+    t0 = time.perf_counter()
+    frame = world.camera.capture(side)
+    dt = time.perf_counter() - t0
+    _write_rgb(out / f"{side}_rgb.png", frame.rgb)
+    np.save(out / f"{side}_depth.npy", frame.depth)
+    cv2.imwrite(str(out / f"{side}_depth.png"), depth_colormap(frame.depth))
+    if frame.ground_truth is None:
+        raise InputError(f"the simulated {side} camera returned no instance labels")
+    ids = frame.ground_truth.instance_ids
+    cv2.imwrite(str(out / f"{side}_seg.png"), segmentation_colormap(ids))
+    visible = sorted(frame.ground_truth.names[k] for k in np.unique(ids) if k > 0)
+    print(
+        f"{side}: {frame.rgb.shape[1]}x{frame.rgb.shape[0]} captured in "
+        f"{dt * 1000:.0f} ms; items visible: {', '.join(visible) or 'none'}"
+    )
+
+
+def _scene_info(world: Any, scene: Any, base: Any, observe_q: Any) -> dict[str, Any]:
+    """scene.json: the level, seed, base pose and each item's settled pose."""
+    return {
+        "level": scene.level,
+        "seed": scene.seed,
+        "base_pose": {"x": base.x, "y": base.y, "yaw": base.yaw},
+        "observe_q": list(observe_q),
+        "items": [
+            {
+                "name": p.name,
+                "pose": p.pose,
+                "position": list(world.item_pose(p.name)[0]),
+                "quat": list(world.item_pose(p.name)[1]),
+                "footprint": list(p.footprint),
+            }
+            for p in scene.items
+        ],
+    }
