@@ -254,8 +254,7 @@ def _write_annotation(path: str, image: np.ndarray) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lightgrasp.config import load_robot_config
-    from lightgrasp.perception import classify_posture, draw_pose, estimate_pose, plan_grasp
+    from lightgrasp.perception import draw_pose, estimate_pose
 
     mask = read_mask(args.mask)
     shape = (int(mask.shape[0]), int(mask.shape[1]))
@@ -272,51 +271,7 @@ def run(args: argparse.Namespace) -> int:
     if args.depth:
         depth = read_depth_file(args.depth, shape)
         intr, cam2base = read_camera(args, shape)
-        obstacles = read_mask(args.obstacles, "obstacles") if args.obstacles else None
-        if obstacles is not None and obstacles.shape != shape:
-            raise InputError(f"obstacles {args.obstacles} size differs from the mask's")
-        robot = load_robot_config(args.robot_config)
-        lo, hi = robot.camera.depth_range_m
-        posture = None if args.posture == "auto" else args.posture
-        try:
-            if posture is None:
-                pr = classify_posture(
-                    mask,
-                    depth,
-                    intr,
-                    cam2base,
-                    method=args.posture_method,
-                    pose2d=pose,
-                    min_depth=lo,
-                    max_depth=hi,
-                )
-                posture = pr.posture
-                result["posture"] = {
-                    "posture": pr.posture,
-                    "method": pr.method,
-                    "vertical_m": round(pr.vertical_m, 4),
-                    "horizontal_m": round(pr.horizontal_m, 4),
-                    "threshold": pr.threshold,
-                    "notes": list(pr.notes),
-                }
-            grasp = plan_grasp(
-                mask,
-                depth,
-                intr,
-                cam2base,
-                gripper=robot.gripper,
-                obstacles=obstacles,
-                posture=posture,
-                pose2d=pose,
-                min_depth=lo,
-                max_depth=hi,
-            )
-            result["grasp"] = grasp_dict(grasp)
-        except NoGraspError as exc:
-            result["no_grasp"] = exc.reason
-            code = 1
-        except DepthError as exc:
-            raise DepthError(f"{exc} (depth file {args.depth})") from exc
+        grasp, code = _posture_and_grasp(args, mask, depth, intr, cam2base, pose, result)
     if args.annotate:
         canvas = image if image is not None else np.where(mask > 0, 110, 30).astype(np.uint8)
         out = draw_pose(canvas, pose, grasp=grasp, intrinsics=intr, cam2base=cam2base)
@@ -324,3 +279,67 @@ def run(args: argparse.Namespace) -> int:
         result["annotated"] = args.annotate
     print(json.dumps(result, indent=2) if args.json else _text(result))
     return code
+
+
+def _posture_and_grasp(
+    args: argparse.Namespace,
+    mask: np.ndarray,
+    depth: np.ndarray,
+    intr: Any,
+    cam2base: np.ndarray,
+    pose: Any,
+    result: dict[str, Any],
+) -> tuple[Any, int]:
+    """Classify the posture (unless given) and plan the grasp, filling ``result``.
+
+    Returns the grasp (None when none fits) and the exit code (1 for no grasp).
+    """
+    from lightgrasp.config import load_robot_config
+    from lightgrasp.perception import classify_posture, plan_grasp
+
+    obstacles = read_mask(args.obstacles, "obstacles") if args.obstacles else None
+    if obstacles is not None and obstacles.shape != mask.shape:
+        raise InputError(f"obstacles {args.obstacles} size differs from the mask's")
+    robot = load_robot_config(args.robot_config)
+    lo, hi = robot.camera.depth_range_m
+    posture = None if args.posture == "auto" else args.posture
+    try:
+        if posture is None:
+            pr = classify_posture(
+                mask,
+                depth,
+                intr,
+                cam2base,
+                method=args.posture_method,
+                pose2d=pose,
+                min_depth=lo,
+                max_depth=hi,
+            )
+            posture = pr.posture
+            result["posture"] = {
+                "posture": pr.posture,
+                "method": pr.method,
+                "vertical_m": round(pr.vertical_m, 4),
+                "horizontal_m": round(pr.horizontal_m, 4),
+                "threshold": pr.threshold,
+                "notes": list(pr.notes),
+            }
+        grasp = plan_grasp(
+            mask,
+            depth,
+            intr,
+            cam2base,
+            gripper=robot.gripper,
+            obstacles=obstacles,
+            posture=posture,
+            pose2d=pose,
+            min_depth=lo,
+            max_depth=hi,
+        )
+    except NoGraspError as exc:
+        result["no_grasp"] = exc.reason
+        return None, 1
+    except DepthError as exc:
+        raise DepthError(f"{exc} (depth file {args.depth})") from exc
+    result["grasp"] = grasp_dict(grasp)
+    return grasp, 0
