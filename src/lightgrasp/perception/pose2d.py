@@ -148,6 +148,43 @@ def estimate_pose(mask: np.ndarray, *, enhanced_distance_px: float = 20.0) -> Ob
         raise InputError(
             f"enhanced_distance_px must be finite and >= 0, got {enhanced_distance_px}"
         )
+    blob, (x, y, w, h), n_blobs, blob_area, notes = _largest_blob(m)
+    # The paper's steps: contour of the blob, drawn filled on a blank image, PCA inside.
+    contours, _ = cv2.findContours(blob.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    contour = max(contours, key=len)
+    filled = np.zeros((h, w), np.uint8)
+    cv2.drawContours(filled, [contour], -1, 1, thickness=cv2.FILLED)
+    mom = cv2.moments(filled, binaryImage=True)
+    n = mom["m00"]
+    cx, cy = mom["m10"] / n, mom["m01"] / n
+    angle, v1, (l1, l2) = _principal_axes(mom, n)
+    if l1 < AMBIGUOUS_RATIO * max(l2, 1e-12):
+        notes.append(f"primary axis ambiguous (eigenvalue ratio {l1 / max(l2, 1e-12):.2f})")
+    centroid = (float(cx + x), float(cy + y))
+    contour_full = contour.reshape(-1, 2).astype(np.int32) + np.array([x, y], np.int32)
+    return ObjectPose2D(
+        centroid=centroid,
+        angle_deg=angle,
+        primary_axis=v1,
+        secondary_axis=np.array([-v1[1], v1[0]]),
+        eigenvalues=(l1, l2),
+        enhanced_point=(centroid[0] + d * float(v1[0]), centroid[1] + d * float(v1[1])),
+        min_area_rect=_min_area_rect(contour_full),
+        contour=contour_full,
+        area_px=int(n),
+        blob_area_px=blob_area,
+        n_blobs=n_blobs,
+        bbox=(x, y, w, h),
+        blob=blob,
+        image_shape=(int(m.shape[0]), int(m.shape[1])),
+        notes=tuple(notes),
+    )
+
+
+def _largest_blob(
+    m: np.ndarray,
+) -> tuple[np.ndarray, tuple[int, int, int, int], int, int, list[str]]:
+    """The largest 8-connected blob: its (h, w) mask, box in the image, blob count, area."""
     # Work in the foreground's bounding box: labelling the whole frame costs ~1 ms.
     bx, by, bw, bh = cv2.boundingRect(m)
     if bw == 0 or bh == 0:
@@ -158,21 +195,19 @@ def estimate_pose(mask: np.ndarray, *, enhanced_distance_px: float = 20.0) -> Ob
     k = int(np.argmax(areas)) + 1
     x, y, w, h = (int(v) for v in stats[k, :4])
     blob = labels[y : y + h, x : x + w] == k
-    x, y = x + bx, y + by
     notes: list[str] = []
     if n_lab > 2:
         notes.append(
             f"mask has {n_lab - 1} blobs: kept the largest ({int(areas[k - 1])} of "
             f"{int(areas.sum())} px)"
         )
-    # The paper's steps: contour of the blob, drawn filled on a blank image, PCA inside.
-    contours, _ = cv2.findContours(blob.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    contour = max(contours, key=len)
-    filled = np.zeros((h, w), np.uint8)
-    cv2.drawContours(filled, [contour], -1, 1, thickness=cv2.FILLED)
-    mom = cv2.moments(filled, binaryImage=True)
-    n = mom["m00"]
-    cx, cy = mom["m10"] / n, mom["m01"] / n
+    return blob, (x + bx, y + by, w, h), int(n_lab - 1), int(areas[k - 1]), notes
+
+
+def _principal_axes(
+    mom: dict[str, float], n: float
+) -> tuple[float, np.ndarray, tuple[float, float]]:
+    """Angle (deg, :func:`wrap_deg90`), primary axis and eigenvalues from the moments."""
     cov = np.array([[mom["mu20"], mom["mu11"]], [mom["mu11"], mom["mu02"]]]) / n
     evals, evecs = np.linalg.eigh(cov)
     v1 = evecs[:, 1]
@@ -181,26 +216,4 @@ def estimate_pose(mask: np.ndarray, *, enhanced_distance_px: float = 20.0) -> Ob
     angle = wrap_deg90(np.degrees(np.arctan2(v1[1], v1[0])))
     a = np.radians(angle)
     v1 = np.array([np.cos(a), np.sin(a)])
-    v2 = np.array([-v1[1], v1[0]])
-    l1, l2 = float(max(evals[1], 0.0)), float(max(evals[0], 0.0))
-    if l1 < AMBIGUOUS_RATIO * max(l2, 1e-12):
-        notes.append(f"primary axis ambiguous (eigenvalue ratio {l1 / max(l2, 1e-12):.2f})")
-    centroid = (float(cx + x), float(cy + y))
-    contour_full = contour.reshape(-1, 2).astype(np.int32) + np.array([x, y], np.int32)
-    return ObjectPose2D(
-        centroid=centroid,
-        angle_deg=angle,
-        primary_axis=v1,
-        secondary_axis=v2,
-        eigenvalues=(l1, l2),
-        enhanced_point=(centroid[0] + d * float(v1[0]), centroid[1] + d * float(v1[1])),
-        min_area_rect=_min_area_rect(contour_full),
-        contour=contour_full,
-        area_px=int(n),
-        blob_area_px=int(areas[k - 1]),
-        n_blobs=int(n_lab - 1),
-        bbox=(x, y, w, h),
-        blob=blob,
-        image_shape=(int(m.shape[0]), int(m.shape[1])),
-        notes=tuple(notes),
-    )
+    return angle, v1, (float(max(evals[1], 0.0)), float(max(evals[0], 0.0)))
