@@ -159,7 +159,7 @@ def _candidates(T: list[list[float]], p: _URParams, theta6_free: float) -> list[
     Xx, Yx, Zx, px = T[0]
     Xy, Yy, Zy, py = T[1]
     Xz, Yz, Zz, pz = T[2]
-    d1, a2, a3, d4, d5, d6 = p.d1, p.a2, p.a3, p.d4, p.d5, p.d6
+    d1, d4, d6 = p.d1, p.d4, p.d6
     wx, wy, wz = px - d6 * Zx, py - d6 * Zy, pz - d6 * Zz
     h2 = wx * wx + wy * wy - d4 * d4
     if h2 < 0.0:
@@ -169,7 +169,6 @@ def _candidates(T: list[list[float]], p: _URParams, theta6_free: float) -> list[
     h = math.sqrt(h2)
     phi = math.atan2(wy, wx)
     T_flat = (*T[0], *T[1], *T[2])
-    zero_offset = not any(p.offset)
     out: list[list[float]] = []
     for shoulder in (h, -h) if h > 0.0 else (0.0,):
         t1 = _wrap(phi + math.atan2(d4, shoulder))
@@ -179,51 +178,88 @@ def _candidates(T: list[list[float]], p: _URParams, theta6_free: float) -> list[
         singular = s5_abs < _SINGULAR
         for sign5 in (1.0,) if singular else (1.0, -1.0):
             t5 = math.atan2(sign5 * s5_abs, zz)
-            if singular:
-                t6 = theta6_free
-            else:
-                t6 = math.atan2(-sign5 * yz, sign5 * xz)
-            t6 = _wrap(t6)
+            t6 = _wrap(theta6_free if singular else math.atan2(-sign5 * yz, sign5 * xz))
             c6, s6 = math.cos(t6), math.sin(t6)
             z4x, z4y, z4z = -(s6 * Xx + c6 * Yx), -(s6 * Xy + c6 * Yy), -(s6 * Xz + c6 * Yz)
             s234, c234 = c1 * z4x + s1 * z4y, -z4z
-            t234 = math.atan2(s234, c234)
             u0, v0 = c1 * wx + s1 * wy, wz - d1  # wrist point p15 in the arm plane
-            u, v = u0 - d5 * s234, v0 + d5 * c234
-            c3 = (u * u + v * v - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
-            if abs(c3) > 1.0 + _REACH_TOL:
-                if s5_abs > _NEAR_SINGULAR:
-                    continue
-                # Joints 4 and 6 (nearly) share an axis, so theta6 and theta234 trade off;
-                # the chosen theta6 puts the elbow target out of reach: move theta234 to
-                # the nearest value in reach and take theta6 from that joint-5 axis.
-                t234_reach = _reachable_theta234(t234, u0, v0, p)
-                if t234_reach is None:
-                    continue
-                t234 = t234_reach
-                s234, c234 = math.sin(t234), math.cos(t234)
-                z4x, z4y, z4z = s234 * c1, s234 * s1, -c234  # z4 = s234 x1 - c234 y1
-                t6 = _wrap(
-                    math.atan2(-(z4x * Xx + z4y * Xy + z4z * Xz), -(z4x * Yx + z4y * Yy + z4z * Yz))
-                )
-                u, v = u0 - d5 * s234, v0 + d5 * c234
-                c3 = (u * u + v * v - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
-                if abs(c3) > 1.0 + _REACH_TOL:
-                    continue
-            if abs(c3) > 1.0:
-                c3 = math.copysign(1.0, c3)
-            s3_abs = math.sqrt(1.0 - c3 * c3)
-            base2 = math.atan2(v, u)
-            for s3 in (s3_abs, -s3_abs) if s3_abs > 0.0 else (0.0,):
-                t3 = math.atan2(s3, c3)
-                t2 = base2 - math.atan2(a3 * s3, a2 + a3 * c3)
-                theta = (t1, t2, t3, t234 - t2 - t3, t5, t6)
-                if _max_abs_diff(ur_forward_closed_form(theta, p), T_flat) > POSE_TOL:
-                    continue
-                if zero_offset:  # t1, t6 are wrapped, t3 and t5 come from atan2 (never -pi)
-                    out.append([t1, _wrap(t2), t3, _wrap(theta[3]), t5, t6])
-                else:
-                    out.append([_wrap(t - o) for t, o in zip(theta, p.offset, strict=True)])
+            elbow = _elbow_target(T, p, (s234, c234), t6, (u0, v0), (c1, s1), s5_abs)
+            if elbow is None:
+                continue
+            t234, t6, u, v, c3 = elbow
+            out.extend(_elbow_solutions(p, T_flat, t1, t5, t6, t234, u, v, c3))
+    return out
+
+
+def _elbow_target(
+    T: list[list[float]],
+    p: _URParams,
+    sc234: tuple[float, float],
+    t6: float,
+    uv0: tuple[float, float],
+    cs1: tuple[float, float],
+    s5_abs: float,
+) -> tuple[float, float, float, float, float] | None:
+    """(theta234, theta6, u, v, cos theta3) of the elbow target, None when out of reach.
+
+    ``sc234``: (sin, cos) of theta234 as read off the pose; ``uv0``: the wrist point in
+    the arm plane; ``cs1``: (cos, sin) of theta1.
+    """
+    a2, a3, d5 = p.a2, p.a3, p.d5
+    (s234, c234), (u0, v0), (c1, s1) = sc234, uv0, cs1
+    t234 = math.atan2(s234, c234)
+    u, v = u0 - d5 * s234, v0 + d5 * c234
+    c3 = (u * u + v * v - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+    if abs(c3) <= 1.0 + _REACH_TOL:
+        return t234, t6, u, v, c3
+    if s5_abs > _NEAR_SINGULAR:
+        return None
+    # Joints 4 and 6 (nearly) share an axis, so theta6 and theta234 trade off; the
+    # chosen theta6 puts the elbow target out of reach: move theta234 to the nearest
+    # value in reach and take theta6 from that joint-5 axis.
+    t234_reach = _reachable_theta234(t234, u0, v0, p)
+    if t234_reach is None:
+        return None
+    (Xx, Yx, _, _), (Xy, Yy, _, _), (Xz, Yz, _, _) = T[0], T[1], T[2]
+    s234, c234 = math.sin(t234_reach), math.cos(t234_reach)
+    z4x, z4y, z4z = s234 * c1, s234 * s1, -c234  # z4 = s234 x1 - c234 y1
+    t6 = _wrap(math.atan2(-(z4x * Xx + z4y * Xy + z4z * Xz), -(z4x * Yx + z4y * Yy + z4z * Yz)))
+    u, v = u0 - d5 * s234, v0 + d5 * c234
+    c3 = (u * u + v * v - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+    if abs(c3) > 1.0 + _REACH_TOL:
+        return None
+    return t234_reach, t6, u, v, c3
+
+
+def _elbow_solutions(
+    p: _URParams,
+    T_flat: tuple[float, ...],
+    t1: float,
+    t5: float,
+    t6: float,
+    t234: float,
+    u: float,
+    v: float,
+    c3: float,
+) -> list[list[float]]:
+    """Elbow up / down solutions for one shoulder + wrist branch that reproduce the pose."""
+    a2, a3 = p.a2, p.a3
+    if abs(c3) > 1.0:
+        c3 = math.copysign(1.0, c3)
+    s3_abs = math.sqrt(1.0 - c3 * c3)
+    base2 = math.atan2(v, u)
+    zero_offset = not any(p.offset)
+    out: list[list[float]] = []
+    for s3 in (s3_abs, -s3_abs) if s3_abs > 0.0 else (0.0,):
+        t3 = math.atan2(s3, c3)
+        t2 = base2 - math.atan2(a3 * s3, a2 + a3 * c3)
+        theta = (t1, t2, t3, t234 - t2 - t3, t5, t6)
+        if _max_abs_diff(ur_forward_closed_form(theta, p), T_flat) > POSE_TOL:
+            continue
+        if zero_offset:  # t1, t6 are wrapped, t3 and t5 come from atan2 (never -pi)
+            out.append([t1, _wrap(t2), t3, _wrap(theta[3]), t5, t6])
+        else:
+            out.append([_wrap(t - o) for t, o in zip(theta, p.offset, strict=True)])
     return out
 
 
