@@ -18,7 +18,7 @@ rejections, and per class medians.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -259,15 +259,9 @@ def evaluate_boxes(
     both passes merged by class-wise NMS (the two-scale detector)."""
     from lightgrasp.perception.detections import Detections
     from lightgrasp.perception.models.decode import nms
-    from lightgrasp.perception.models.yolo import YoloDetector
 
-    native = YoloDetector(detector_path, confidence=0.001, max_det=300, iou=iou, threads=threads)
-    passes = {"native": native}
-    if native.info.input_shape[2] is None and tuple(zoom_size) != tuple(native.input_size):
-        passes["zoom"] = YoloDetector(
-            detector_path, confidence=0.001, max_det=300, iou=iou, threads=threads,
-            input_size=tuple(zoom_size),
-        )  # fmt: skip
+    passes = _detector_passes(detector_path, zoom_size, iou, threads)
+    native = passes["native"]
     acc: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {k: [] for k in passes}
     if "zoom" in passes:
         acc["two-scale"] = []
@@ -287,7 +281,6 @@ def evaluate_boxes(
         if on_frame is not None:
             on_frame(i + 1, len(stems))
     g = np.concatenate(gts) if gts else np.zeros(0, np.int64)
-    nc = len(native.class_names)
     out: dict[str, Any] = {
         "split": split,
         "frames": len(stems),
@@ -297,12 +290,37 @@ def evaluate_boxes(
     if "zoom" in passes:
         out["zoom_size"] = list(zoom_size)
     for k, v in acc.items():
-        tp = np.concatenate([a[0] for a in v]) if v else np.zeros((0, 10), bool)
-        conf = np.concatenate([a[1] for a in v]) if v else np.zeros(0)
-        cls = np.concatenate([a[2] for a in v]) if v else np.zeros(0, np.int64)
-        r = detection_map(tp, conf, cls, g, nc)
-        r["per_class_map50"] = {
-            native.class_names[c]: round(x, 4) for c, x in r.get("per_class_map50", {}).items()
-        }
-        out[k] = r
+        out[k] = _pass_map(v, g, native.class_names)
     return out
+
+
+def _detector_passes(
+    detector_path: Path, zoom_size: tuple[int, int], iou: float, threads: int
+) -> dict[str, Any]:
+    """The native-size detector and, for a dynamic model, the zoom-size one (conf 0.001)."""
+    from lightgrasp.perception.models.yolo import YoloDetector
+
+    native = YoloDetector(detector_path, confidence=0.001, max_det=300, iou=iou, threads=threads)
+    passes: dict[str, Any] = {"native": native}
+    if native.info.input_shape[2] is None and tuple(zoom_size) != tuple(native.input_size):
+        passes["zoom"] = YoloDetector(
+            detector_path, confidence=0.001, max_det=300, iou=iou, threads=threads,
+            input_size=tuple(zoom_size),
+        )  # fmt: skip
+    return passes
+
+
+def _pass_map(
+    v: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    g: np.ndarray,
+    class_names: Sequence[str],
+) -> dict[str, Any]:
+    """mAP of one pass from its per-frame (true positives, confidences, classes)."""
+    tp = np.concatenate([a[0] for a in v]) if v else np.zeros((0, 10), bool)
+    conf = np.concatenate([a[1] for a in v]) if v else np.zeros(0)
+    cls = np.concatenate([a[2] for a in v]) if v else np.zeros(0, np.int64)
+    r = detection_map(tp, conf, cls, g, len(class_names))
+    r["per_class_map50"] = {
+        class_names[c]: round(x, 4) for c, x in r.get("per_class_map50", {}).items()
+    }
+    return r
