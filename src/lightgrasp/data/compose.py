@@ -37,7 +37,7 @@ class Composition:
 
 def _count(rng: np.random.Generator, lo_hi: tuple[int, int], cap: int) -> int:
     lo, hi = lo_hi
-    return int(min(rng.integers(lo, hi + 1), cap))
+    return min(int(rng.integers(lo, hi + 1)), cap)
 
 
 def _poses(

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -114,7 +113,9 @@ def frame_crops(
     out = []
     for j in chosen:
         box = jitter_box(tight_box(instances == j), rng, opts.box_jitter)
-        x1, y1, x2, y2 = crop_region(box, (H, W), margin=opts.margin, min_size=opts.min_size)
+        x1, y1, x2, y2 = crop_region(
+            box.tolist(), (H, W), margin=opts.margin, min_size=opts.min_size
+        )
         sub = instances[y1:y2, x1:x2]
         lines = []
         for k in ids:
@@ -232,4 +233,4 @@ def splits_arg(split: str) -> tuple[str, ...]:
     return ("train", "val", "test") if split == "all" else (split,)
 
 
-__all__: Iterable[str] = ["CropOptions", "LABEL_SET", "frame_crops", "make_crops", "splits_arg"]
+__all__ = ["CropOptions", "LABEL_SET", "frame_crops", "make_crops", "splits_arg"]

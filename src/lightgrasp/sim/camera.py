@@ -24,7 +24,7 @@ from lightgrasp.kinematics import tool2camera
 if TYPE_CHECKING:
     from lightgrasp.sim.world import SimWorld
 
-_SIDES = ("left", "right")
+_SIDES: tuple[Side, ...] = ("left", "right")
 
 
 @dataclass(frozen=True)
