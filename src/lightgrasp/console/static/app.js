@@ -1,10 +1,9 @@
 // lightgrasp console: polls /api/state and the camera; plain JS, no build step.
+// The start-up URL's ?token= is traded once for an HttpOnly, SameSite=Strict cookie
+// (POST /api/login) and dropped from the address bar; every later request carries the
+// cookie, never the token.
 "use strict";
-const params = new URLSearchParams(location.search);
-const token = params.get("token") || "";
 const $ = (id) => document.getElementById(id);
-const headers = token ? { "X-Lightgrasp-Token": token } : {};
-const tq = token ? "token=" + encodeURIComponent(token) + "&" : "";
 
 function showError(msg) {
   const el = $("error");
@@ -13,7 +12,7 @@ function showError(msg) {
 }
 
 async function api(path, opts = {}) {
-  const r = await fetch(path, { ...opts, headers: { ...headers, ...(opts.headers || {}) } });
+  const r = await fetch(path, { credentials: "same-origin", ...opts });
   let body = null;
   try { body = await r.json(); } catch (e) { body = null; }
   if (!r.ok) {
@@ -36,6 +35,50 @@ async function post(path, data) {
     showError("refused: " + e.message);
   }
   poll();
+}
+
+async function signIn() {
+  const params = new URLSearchParams(location.search);
+  const token = params.get("token");
+  if (token) {
+    params.delete("token");
+    const rest = params.toString();
+    history.replaceState(null, "", location.pathname + (rest ? "?" + rest : "") + location.hash);
+    try {
+      await api("/api/login", { method: "POST", headers: { Authorization: "Bearer " + token } });
+    } catch (e) {
+      showError("sign-in refused: " + e.message);
+    }
+  }
+  try {
+    const cfg = await api("/api/config");
+    $("signin").hidden = cfg.signed_in;
+  } catch (e) {
+    showError(e.message);
+  }
+}
+
+function enableRobot() {
+  const ok = window.confirm(
+    "Enable the robot?\n\nIt moves to its observe pose now and on every pick after this. " +
+    "Check that the workspace is clear and the emergency stop is within reach.");
+  if (ok) post("/api/enable", { confirm: true });
+}
+
+function renderArming(a) {
+  const el = $("arming");
+  el.textContent = a.state === "armed" ? "armed" : (a.state === "enabling" ? "enabling" : "disarmed");
+  el.className = "badge arming " + a.state;
+  el.hidden = !a.require_enable;
+  $("enable").hidden = !a.require_enable || a.state !== "disarmed";
+  $("disarm").hidden = !a.require_enable || a.state !== "armed";
+  if (a.error) showError("enable failed: " + a.error);
+  return a.state === "armed";
+}
+
+function fmtAudit(a) {
+  return a.time.slice(11, 23) + " " + a.client.padEnd(21) + " " + a.what + " -> " + a.verdict +
+    " " + a.status + (a.why ? " (" + a.why + ")" : "");
 }
 
 function esc(s) {
@@ -75,9 +118,12 @@ function renderState(s) {
     pre.scrollTop = pre.scrollHeight;
   }
   if (s.error) showError(s.error);
+  const armed = renderArming(s.arming);
+  $("audit").textContent = s.audit.map(fmtAudit).join("\n");
   $("stop").disabled = false;
   $("reset").disabled = !s.simulated || busy;
-  $("order-go").disabled = busy || s.status !== "idle";
+  $("order-go").disabled = busy || s.status !== "idle" || !armed;
+  return armed;
 }
 
 let lastItems = "";
@@ -98,13 +144,13 @@ let nearTime = null;
 async function poll() {
   try {
     const s = await api("/api/state");
-    renderState(s);
-    renderItems(await api("/api/items"), s.status === "idle");
+    const armed = renderState(s);
+    renderItems(await api("/api/items"), s.status === "idle" && armed);
     const last = s.results.length ? s.results.length : 0;
     if (last && nearTime !== last) {
       nearTime = last;
       const img = $("near");
-      img.src = "/api/near.jpg?" + tq + "n=" + last;
+      img.src = "/api/near.jpg?n=" + last;
       img.hidden = false;
       $("near-none").hidden = true;
     }
@@ -116,7 +162,7 @@ async function poll() {
 function refreshCamera() {
   const img = $("camera");
   const next = new Image();
-  const src = "/api/camera.jpg?" + tq + "t=" + Date.now();
+  const src = "/api/camera.jpg?t=" + Date.now();
   next.onload = () => {
     img.src = src;
     img.dataset.loaded = String(Date.now());
@@ -138,7 +184,7 @@ async function loadResults() {
         `<tr><td>Level ${l.level}</td><td class="num">${l.successes}/${l.attempts}</td><td class="num">${fmt(100 * l.success_rate, 0)} %</td>` +
         `<td class="num">${fmt(l.exec_ms_mean)}</td><td class="num">${fmt(l.exec_ms_p90)}</td></tr>` +
         l.items.map((i) => `<tr class="muted"><td>&nbsp;&nbsp;${esc(i.item)}</td><td class="num">${i.successes}/${i.attempts}</td><td></td><td class="num">${fmt(i.exec_ms)}</td><td></td></tr>`).join("")).join("");
-      const plot = r.has_plot ? `<img src="/api/results/${encodeURIComponent(r.run)}/results.png${token ? "?" + tq : ""}" alt="results plot of ${esc(r.run)}">` : "";
+      const plot = r.has_plot ? `<img src="/api/results/${encodeURIComponent(r.run)}/results.png" alt="results plot of ${esc(r.run)}">` : "";
       return `<div class="run"><div><h3>${esc(r.run)}</h3><p class="muted">perception ${esc(r.perception)}, seed ${esc(r.seed)}, ${esc(r.started)}<br><code>${esc(r.command)}</code></p>` +
         `<table><thead><tr><th></th><th class="num">success</th><th class="num">rate</th><th class="num">exec mean (ms)</th><th class="num">p90 (ms)</th></tr></thead><tbody>${rows}</tbody></table></div><div>${plot}</div></div>`;
     }).join("");
@@ -157,8 +203,12 @@ $("order-go").addEventListener("click", () => {
 });
 $("stop").addEventListener("click", () => post("/api/stop"));
 $("reset").addEventListener("click", () => post("/api/reset"));
+$("enable").addEventListener("click", enableRobot);
+$("disarm").addEventListener("click", () => post("/api/disarm"));
 
-poll();
-setInterval(poll, 400);
-refreshCamera();
-loadResults();
+signIn().then(() => {
+  poll();
+  setInterval(poll, 400);
+  refreshCamera();
+  loadResults();
+});
