@@ -17,6 +17,7 @@ from lightgrasp.console.session import ConsoleSession, sim_backend  # noqa: E402
 
 ITEMS = ("water_bottle", "soup_can")
 TOKEN = "s3cret-token"
+AUTH = {"Authorization": f"Bearer {TOKEN}"}  # a script: the token header, no Origin
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +30,8 @@ def session():
 
 @pytest.fixture()
 def client(session, tmp_path):
-    return TestClient(create_app(session, runs_dir=tmp_path))
+    app = create_app(session, token=TOKEN, runs_dir=tmp_path)
+    return TestClient(app, base_url="http://127.0.0.1:8000", headers=AUTH)
 
 
 def wait_status(client, done, timeout=90.0, headers=None):
@@ -98,12 +100,16 @@ def test_stop_halts_the_run(client, session):
 
 
 def test_token_required_for_motion(session, tmp_path):
-    c = TestClient(create_app(session, token=TOKEN, protect_reads=True, runs_dir=tmp_path))
-    assert c.post("/api/stop").status_code == 401
-    r = c.post("/api/stop", headers={"X-Lightgrasp-Token": "wrong"})
+    app = create_app(session, token=TOKEN, protect_reads=True, runs_dir=tmp_path)
+    c = TestClient(app, base_url="http://127.0.0.1:8000")
+    origin = {"Origin": "http://127.0.0.1:8000"}
+    r = c.post("/api/pick/water_bottle", headers=origin)
+    assert r.status_code == 403 and "token required" in r.json()["detail"]
+    r = c.post("/api/pick/water_bottle", headers={**origin, "X-Lightgrasp-Token": "wrong"})
     assert r.status_code == 403 and r.json()["detail"] == "wrong token"
-    assert c.get("/api/state").status_code == 401
-    assert c.get("/api/state", params={"token": TOKEN}).status_code == 200
+    assert c.get("/api/state").status_code == 403
+    assert c.get("/api/state", params={"token": TOKEN}).status_code == 403  # not in URLs
+    assert c.get("/api/state", headers=AUTH).status_code == 200
     assert c.post("/api/pick/nope", headers={"X-Lightgrasp-Token": TOKEN}).status_code == 422
     assert c.get("/").status_code == 200  # the page itself is static
 
@@ -118,9 +124,62 @@ def test_results_lists_past_runs(session, tmp_path):
     run.mkdir()
     (run / "results.json").write_bytes((src / "results.json").read_bytes())
     (run / "results.png").write_bytes(b"\x89PNG\r\n\x1a\n")
-    c = TestClient(create_app(session, runs_dir=tmp_path))
+    c = TestClient(create_app(session, token=TOKEN, runs_dir=tmp_path), base_url="http://127.0.0.1")
     runs = c.get("/api/results").json()
     assert runs[0]["run"] == "oracle" and runs[0]["has_plot"]
     assert {lv["level"] for lv in runs[0]["levels"]} >= {1}
     assert c.get("/api/results/oracle/results.png").status_code == 200
     assert c.get("/api/results/..%2Fx/results.png").status_code == 404
+
+
+def test_forged_requests_on_real_uvicorn_start_no_pick(session, serve, tmp_path):
+    """uvicorn on 127.0.0.1 (random port), the simulated robot idle: every forged
+    request of issue 19, and one without the token, is 403 and nothing starts."""
+    import httpx
+
+    idle_again(
+        TestClient(create_app(session, token=TOKEN), base_url="http://127.0.0.1", headers=AUTH)
+    )
+    srv = serve(create_app(session, token=TOKEN, runs_dir=tmp_path))
+    port, log_mark = srv.port, session.snapshot()["log_total"]
+    forged = {
+        "Origin evil": {"Origin": "http://evil.example"},
+        "Host rebinding": {"Host": f"evil.example:{port}", "Origin": f"http://evil.example:{port}"},
+        "Origin null": {"Origin": "null"},
+        "no token": {"Origin": srv.origin},
+    }
+    with httpx.Client(base_url=srv.origin, timeout=10) as c:
+        for name, headers in forged.items():
+            for path in ("/api/pick/water_bottle", "/api/reset"):
+                r = c.post(path, headers=headers)
+                assert r.status_code == 403, (name, path, r.text)
+        for name in ("Origin evil", "Host rebinding", "Origin null"):
+            assert c.post("/api/stop", headers=forged[name]).status_code == 403, name
+        time.sleep(1.0)  # a pick, had one been queued, would be running by now
+        s = c.get("/api/state").json()
+        assert s["status"] == "idle" and s["results"] == [] and s["current_item"] is None
+        assert s["log_total"] == log_mark  # the task logged nothing: no state, no motion
+        refused = [a for a in s["audit"] if a["verdict"] == "refused"]
+        assert len(refused) == 11 and {a["status"] for a in refused} == {403}
+
+
+def test_access_log_never_shows_the_token(session, serve, tmp_path):
+    import logging
+
+    import httpx
+
+    lines: list[str] = []
+    handler = logging.Handler()
+    handler.emit = lambda rec: lines.append(rec.getMessage())  # type: ignore[method-assign]
+    access = logging.getLogger("uvicorn.access")
+    srv = serve(create_app(session, token=TOKEN, runs_dir=tmp_path))
+    access.addHandler(handler)
+    try:
+        with httpx.Client(base_url=srv.origin, timeout=10) as c:
+            assert c.get(f"/?token={TOKEN}").status_code == 200
+            assert c.post("/api/login", headers={"Origin": srv.origin, **AUTH}).status_code == 200
+        time.sleep(0.3)
+    finally:
+        access.removeHandler(handler)
+    assert any("GET /?token=*** HTTP" in x for x in lines), lines
+    assert not any(TOKEN in x for x in lines)
