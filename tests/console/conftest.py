@@ -18,13 +18,13 @@ def free_port() -> int:
 class Served:
     """A real uvicorn server (the console's own config: access log, token filter)."""
 
-    def __init__(self, app, **tls: str) -> None:
+    def __init__(self, app, access_log: bool = False, **tls: str) -> None:
         import uvicorn
 
         from lightgrasp.console.server import uvicorn_config
 
         self.port = free_port()
-        cfg = uvicorn_config(app, host="127.0.0.1", port=self.port, **tls)
+        cfg = uvicorn_config(app, host="127.0.0.1", port=self.port, access_log=access_log, **tls)
         self.server = uvicorn.Server(cfg)
         self.thread = threading.Thread(target=self.server.run, daemon=True)
         self.thread.start()
@@ -44,12 +44,12 @@ class Served:
 
 @pytest.fixture(scope="module")
 def serve():
-    """``serve(app, **tls) -> Served``; every server is shut down after the module."""
+    """``serve(app, access_log=False, **tls) -> Served``; all shut down after the module."""
     pytest.importorskip("uvicorn")
     started: list[Served] = []
 
-    def start(app, **tls: str) -> Served:
-        srv = Served(app, **tls)
+    def start(app, access_log: bool = False, **tls: str) -> Served:
+        srv = Served(app, access_log, **tls)
         started.append(srv)
         return srv
 

@@ -172,7 +172,7 @@ def test_access_log_never_shows_the_token(session, serve, tmp_path):
     handler = logging.Handler()
     handler.emit = lambda rec: lines.append(rec.getMessage())  # type: ignore[method-assign]
     access = logging.getLogger("uvicorn.access")
-    srv = serve(create_app(session, token=TOKEN, runs_dir=tmp_path))
+    srv = serve(create_app(session, token=TOKEN, runs_dir=tmp_path), access_log=True)
     access.addHandler(handler)
     try:
         with httpx.Client(base_url=srv.origin, timeout=10) as c:

@@ -36,6 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="simulation: start disarmed like real devices")  # fmt: skip
     p.add_argument("--audit-log", default=DEFAULT_AUDIT,
                    help=f"JSON-lines audit of every command ({DEFAULT_AUDIT})")  # fmt: skip
+    p.add_argument("--access-log", action="store_true",
+                   help="uvicorn's line per request too (tokens shown as ***)")  # fmt: skip
     p.add_argument("--level", type=int, default=1, help="simulation: shelf of level N (1)")
     p.add_argument("--seed", type=int, default=0, help="simulation: scene seed (0)")
     p.add_argument("--items", default=None, help="simulation: a subset of the level's items")
@@ -110,7 +112,12 @@ def run(args: argparse.Namespace) -> int:
             protect_reads=args.host not in LOCAL_HOSTS, runs_dir=args.runs,
         )  # fmt: skip
         cfg = uvicorn_config(
-            app, host=args.host, port=args.port, tls_cert=args.tls_cert, tls_key=args.tls_key
+            app,
+            host=args.host,
+            port=args.port,
+            tls_cert=args.tls_cert,
+            tls_key=args.tls_key,
+            access_log=args.access_log,
         )
         for line in start_up_lines(
             args.host, args.port, token, tls=tls, allowed=tuple(args.allow_host)

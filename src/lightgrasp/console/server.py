@@ -60,17 +60,20 @@ def uvicorn_config(
     port: int,
     tls_cert: str | None = None,
     tls_key: str | None = None,
-    log_level: str = "info",
+    access_log: bool = False,
 ) -> Any:
-    """uvicorn's Config for the console, the token filter on its loggers installed."""
+    """uvicorn's Config for the console, the token filter on its loggers installed.
+
+    ``access_log``: uvicorn's line per request (the page polls several times a second;
+    the audit has every command without it)."""
     import uvicorn
 
     cfg = uvicorn.Config(
         app,
         host=host,
         port=port,
-        log_level=log_level,
-        access_log=True,
+        log_level="info" if access_log else "warning",
+        access_log=access_log,
         ssl_certfile=tls_cert,
         ssl_keyfile=tls_key,
     )
