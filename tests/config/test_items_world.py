@@ -76,7 +76,7 @@ def _items() -> dict:
         (lambda d: d["items"]["soap"].update(mass_g=-3), r"items\.soap\.mass_g: value -3"),
         (
             lambda d: d["items"]["soap"].update(poses=["upright", "flying"]),
-            r"items\.soap\.poses: expected a non-empty list",
+            r"items\.soap\.poses\[1\]: expected one of 'upright' or 'lying', got 'flying'",
         ),
         (
             lambda d: d["items"]["soap"]["parts"][0].update(shape="cone"),

@@ -1,9 +1,9 @@
-"""YAML configuration loaded into frozen dataclasses, in one place.
+"""YAML configuration loaded into frozen pydantic models, in one place.
 
 Everything else in lightgrasp takes explicit arguments; only this package reads YAML.
 """
 
-from lightgrasp.config.loader import ConfigReader, load_yaml
+from lightgrasp.config.loader import load_yaml, validate
 from lightgrasp.config.robot import (
     ArmConfig,
     CameraConfig,
@@ -20,7 +20,6 @@ from lightgrasp.config.robot import (
 __all__ = [
     "ArmConfig",
     "CameraConfig",
-    "ConfigReader",
     "EnvelopeConfig",
     "FramesConfig",
     "GripperConfig",
@@ -30,4 +29,5 @@ __all__ = [
     "load_robot_config",
     "load_yaml",
     "robot_config_from_dict",
+    "validate",
 ]

@@ -1,19 +1,26 @@
-"""Strict YAML reading: every key is known, every value has the right type and range.
+"""Strict YAML reading into the config models; errors name the file and the key.
 
-:class:`ConfigReader` wraps one mapping and the dotted path that led to it, so every
-error names the exact key (``arm.dh.a[2]``). Readers must consume every key; call
-:meth:`ConfigReader.done` to reject the unknown ones.
+:func:`load_yaml` reads a mapping; :func:`validate` turns it into a config model
+(a pydantic dataclass, see :mod:`lightgrasp.config.types`) and translates pydantic's
+errors into one :class:`~lightgrasp.errors.ConfigError` line such as
+``configs/robot.yaml: speeds.linear_m_s: value 9.0 is above the maximum 3.0``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import functools
+import types
+import typing
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import yaml
+from pydantic import TypeAdapter, ValidationError
 
+from lightgrasp.config.types import FieldError
 from lightgrasp.errors import ConfigError
+
+_T = TypeVar("_T")
 
 
 def load_yaml(path: str | Path) -> dict[str, Any]:
@@ -32,113 +39,114 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     return data
 
 
-class ConfigReader:
-    """Typed access to one YAML mapping; errors name the dotted key."""
+@functools.cache
+def adapter(cls: type[_T]) -> TypeAdapter[_T]:
+    """The (cached) pydantic validator of a config model."""
+    return TypeAdapter(cls)
 
-    def __init__(self, data: Any, path: str = "", source: str = "config") -> None:
-        if not isinstance(data, Mapping):
-            where = path or "top level"
-            raise ConfigError(f"{source}: {where} must be a mapping, got {type(data).__name__}")
-        self._data = dict(data)
-        self._path = path
-        self._source = source
-        self._used: set[str] = set()
 
-    def key(self, name: str) -> str:
-        return f"{self._path}.{name}" if self._path else name
+def validate(cls: type[_T], data: Any, *, source: str, context: Any = None) -> _T:
+    """``data`` as a ``cls`` instance; ConfigError naming ``source`` and the first bad key."""
+    try:
+        return adapter(cls).validate_python(data, context=context)
+    except ValidationError as exc:
+        raise config_error(cls, exc, source) from None
 
-    def error(self, name: str, msg: str) -> ConfigError:
-        return ConfigError(f"{self._source}: {self.key(name)}: {msg}")
 
-    def has(self, name: str) -> bool:
-        return name in self._data
+def config_error(cls: type, exc: ValidationError, source: str) -> ConfigError:
+    """The first error of ``exc`` as ``"source: dotted.key[i]: message"``."""
+    err = exc.errors(include_url=False)[0]
+    loc = list(err["loc"])
+    inner = (err.get("ctx") or {}).get("error")
+    if isinstance(inner, FieldError):
+        loc.append(inner.key)
+    if err["type"] in ("unexpected_keyword_argument", "extra_forbidden"):
+        known = _known_keys(cls, loc[:-1])
+        msg = f"unknown key (known: {known})" if known else "unknown key"
+    else:
+        msg = _message(err)
+    key = dotted(loc)
+    return ConfigError(f"{source}: {key}: {msg}" if key else f"{source}: {msg}")
 
-    def raw(self, name: str, default: Any = ...) -> Any:
-        if name not in self._data:
-            if default is ...:
-                raise self.error(name, "missing required key")
-            return default
-        self._used.add(name)
-        return self._data[name]
 
-    def section(self, name: str, *, optional: bool = False) -> ConfigReader:
-        value = self.raw(name, {} if optional else ...)
-        return ConfigReader(value, self.key(name), self._source)
+def dotted(loc: list[Any]) -> str:
+    """``["arm", "dh", "a", 5]`` -> ``"arm.dh.a[5]"``."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif out:
+            out += f".{part}"
+        else:
+            out = str(part)
+    return out
 
-    def number(
-        self,
-        name: str,
-        default: Any = ...,
-        *,
-        lo: float | None = None,
-        hi: float | None = None,
-    ) -> float:
-        return self._check_number(name, self.raw(name, default), lo, hi)
 
-    def integer(
-        self, name: str, default: Any = ..., *, lo: int | None = None, hi: int | None = None
-    ) -> int:
-        v = self.raw(name, default)
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise self.error(name, f"expected an integer, got {v!r}")
-        self._check_range(name, v, lo, hi)
-        return int(v)
+def _message(err: Any) -> str:
+    kind, v, ctx = err["type"], err.get("input"), err.get("ctx") or {}
+    if kind == "missing":
+        return "missing required key"
+    if kind in ("greater_than_equal", "greater_than"):
+        bound = ctx.get("ge", ctx.get("gt"))
+        return f"value {_num(v, bound)} is below the minimum {bound}"
+    if kind in ("less_than_equal", "less_than"):
+        bound = ctx.get("le", ctx.get("lt"))
+        return f"value {_num(v, bound)} is above the maximum {bound}"
+    if kind == "literal_error":
+        return f"expected one of {ctx.get('expected')}, got {v!r}"
+    if kind == "value_error":
+        return str(err["msg"]).removeprefix("Value error, ")
+    simple = {
+        "float_type": "expected a number",
+        "finite_number": "expected a finite number",
+        "int_type": "expected an integer",
+        "string_type": "expected a string",
+        "bool_type": "expected true or false",
+        "tuple_type": "expected a list",
+        "dataclass_type": "must be a mapping",
+        "dict_type": "must be a mapping",
+    }
+    if kind in simple:
+        return f"{simple[kind]}, got {v!r}"
+    if kind == "too_short":
+        return f"expected at least {ctx.get('min_length')} values, got {ctx.get('actual_length')}"
+    if kind == "too_long":
+        return f"expected at most {ctx.get('max_length')} values, got {ctx.get('actual_length')}"
+    return str(err["msg"])
 
-    def string(self, name: str, default: Any = ..., *, choices: Sequence[str] | None = None) -> str:
-        v = self.raw(name, default)
-        if not isinstance(v, str):
-            raise self.error(name, f"expected a string, got {v!r}")
-        if choices is not None and v not in choices:
-            raise self.error(name, f"expected one of {list(choices)}, got {v!r}")
-        return v
 
-    def boolean(self, name: str, default: Any = ...) -> bool:
-        v = self.raw(name, default)
-        if not isinstance(v, bool):
-            raise self.error(name, f"expected true or false, got {v!r}")
-        return v
+def _num(v: Any, bound: Any) -> Any:
+    """Show an int input to a float field as a float (``-1`` -> ``-1.0``)."""
+    if isinstance(bound, float) and isinstance(v, int) and not isinstance(v, bool):
+        return float(v)
+    return v
 
-    def numbers(
-        self,
-        name: str,
-        default: Any = ...,
-        *,
-        length: int | None = None,
-        lo: float | None = None,
-        hi: float | None = None,
-    ) -> tuple[float, ...]:
-        v = self.raw(name, default)
-        if not isinstance(v, list | tuple):
-            raise self.error(name, f"expected a list of numbers, got {v!r}")
-        if length is not None and len(v) != length:
-            raise self.error(name, f"expected {length} values, got {len(v)}")
-        return tuple(self._check_number(f"{name}[{i}]", x, lo, hi) for i, x in enumerate(v))
 
-    def interval(
-        self, name: str, default: Any = ..., *, lo: float | None = None, hi: float | None = None
-    ) -> tuple[float, float]:
-        a, b = self.numbers(name, default, length=2, lo=lo, hi=hi)
-        if a > b:
-            raise self.error(name, f"interval must be [min, max] with min <= max, got [{a}, {b}]")
-        return (a, b)
+def _known_keys(cls: Any, loc: list[Any]) -> list[str]:
+    """The YAML keys of the model reached from ``cls`` along ``loc`` ([] if none)."""
+    node: Any = cls
+    for part in loc:
+        node = _unwrap(node)
+        fields = getattr(node, "__pydantic_fields__", None)
+        if fields is not None and isinstance(part, str):
+            match = [f for n, f in fields.items() if part in (n, f.validation_alias)]
+            if not match:
+                return []
+            node = match[0].annotation
+        else:  # a dict value or a tuple item
+            args = typing.get_args(node)
+            node = args[-1] if args else None
+    node = _unwrap(node)
+    fields = getattr(node, "__pydantic_fields__", None) or {}
+    return sorted(f.validation_alias or n for n, f in fields.items() if f.init is not False)
 
-    def done(self) -> None:
-        """Reject keys that were never read."""
-        unknown = sorted(set(self._data) - self._used)
-        if unknown:
-            raise self.error(unknown[0], f"unknown key (known: {sorted(self._used)})")
 
-    def _check_number(self, name: str, v: Any, lo: float | None, hi: float | None) -> float:
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise self.error(name, f"expected a number, got {v!r}")
-        f = float(v)
-        if f != f or f in (float("inf"), float("-inf")):
-            raise self.error(name, f"expected a finite number, got {v!r}")
-        self._check_range(name, f, lo, hi)
-        return f
-
-    def _check_range(self, name: str, v: float, lo: float | None, hi: float | None) -> None:
-        if lo is not None and v < lo:
-            raise self.error(name, f"value {v} is below the minimum {lo}")
-        if hi is not None and v > hi:
-            raise self.error(name, f"value {v} is above the maximum {hi}")
+def _unwrap(t: Any) -> Any:
+    """Strip Annotated / Optional down to the model or container type."""
+    while True:
+        if typing.get_origin(t) is typing.Annotated:
+            t = typing.get_args(t)[0]
+        elif isinstance(t, types.UnionType) or typing.get_origin(t) is typing.Union:
+            t = next(a for a in typing.get_args(t) if a is not type(None))
+        else:
+            return t

@@ -1,15 +1,30 @@
-"""The robot configuration (``configs/robot.yaml``) as frozen dataclasses."""
+"""The robot configuration (``configs/robot.yaml``) as frozen pydantic models.
+
+Fields mirror the YAML keys (degrees where the key says ``_deg``); properties give the
+values the code uses (radians, flattened tuples).
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-from lightgrasp.config.loader import ConfigReader, load_yaml
+from pydantic import Field
+
+from lightgrasp.config.loader import load_yaml, validate
+from lightgrasp.config.types import (
+    FieldError,
+    Int,
+    Items,
+    Num,
+    Pair,
+    Str,
+    config_model,
+)
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "robot.yaml"
+Vec6 = tuple[Num, Num, Num, Num, Num, Num]
 
 
 def default_robot_config_path() -> Path:
@@ -17,82 +32,192 @@ def default_robot_config_path() -> Path:
     return _DEFAULT
 
 
-@dataclass(frozen=True)
+@config_model
+class DHConfig:
+    """Standard DH parameters (metres, radians), one value per joint."""
+
+    a: Annotated[Vec6, Items(-3.0, 3.0)] = Field(description="link lengths a_i (m)")
+    alpha: Annotated[Vec6, Items(-math.pi, math.pi)] = Field(description="twists (rad)")
+    d: Annotated[Vec6, Items(-3.0, 3.0)] = Field(description="link offsets d_i (m)")
+    theta_offset: Annotated[Vec6, Items(-math.pi, math.pi)] = Field(
+        (0.0,) * 6, description="joint angle offsets (rad)"
+    )
+
+
+JointLimit = Annotated[Pair, Items(-720.0, 720.0)]
+
+
+@config_model
 class ArmConfig:
-    model: str
-    dh_a: tuple[float, ...]
-    dh_alpha: tuple[float, ...]
-    dh_d: tuple[float, ...]
-    dh_theta_offset: tuple[float, ...]
-    joint_limits: tuple[tuple[float, float], ...]  # radians
-    link_masses_kg: tuple[float, ...]
-    max_joint_jump: float  # radians
+    model: Str = Field(description="arm model name, e.g. UR16e")
+    dh: DHConfig
+    joint_limits_deg: Annotated[
+        tuple[JointLimit, JointLimit, JointLimit, JointLimit, JointLimit, JointLimit], Items()
+    ] = Field(description="[min, max] per joint (deg)")
+    link_masses_kg: Annotated[Vec6, Items(0.0, 100.0)]
+    max_joint_jump_deg: Num = Field(
+        90.0, ge=1.0, le=360.0, description="larger q-near jumps count as out of range"
+    )
+
+    @property
+    def dh_a(self) -> tuple[float, ...]:
+        return self.dh.a
+
+    @property
+    def dh_alpha(self) -> tuple[float, ...]:
+        return self.dh.alpha
+
+    @property
+    def dh_d(self) -> tuple[float, ...]:
+        return self.dh.d
+
+    @property
+    def dh_theta_offset(self) -> tuple[float, ...]:
+        return self.dh.theta_offset
+
+    @property
+    def joint_limits(self) -> tuple[tuple[float, float], ...]:
+        """Radians."""
+        return tuple((math.radians(lo), math.radians(hi)) for lo, hi in self.joint_limits_deg)
+
+    @property
+    def max_joint_jump(self) -> float:
+        """Radians."""
+        return math.radians(self.max_joint_jump_deg)
 
 
-@dataclass(frozen=True)
+@config_model
+class MountConfig:
+    """Mobile base frame -> arm base frame (metres, degrees)."""
+
+    x: Num = Field(ge=-5.0, le=5.0)
+    y: Num = Field(0.0, ge=-5.0, le=5.0)
+    z: Num = Field(ge=-5.0, le=5.0)
+    yaw_deg: Num = Field(0.0, ge=-180.0, le=180.0)
+
+
+@config_model
+class CameraMountConfig:
+    """Tool -> left camera optical frame (metres); pitched down by ``pitch_deg``."""
+
+    x: Num = Field(ge=-1.0, le=1.0)
+    y: Num = Field(0.0, ge=-1.0, le=1.0)
+    z: Num = Field(ge=-1.0, le=1.0)
+    pitch_deg: Num = Field(ge=-90.0, le=90.0, description="positive looks down")
+
+
+@config_model
+class TcpConfig:
+    """Flange -> TCP (the centre between the fingertip pads), metres."""
+
+    x: Num = Field(0.0, ge=-1.0, le=1.0)
+    y: Num = Field(0.0, ge=-1.0, le=1.0)
+    z: Num = Field(ge=0.0, le=1.0)
+
+
+@config_model
 class FramesConfig:
-    mobile2arm_base_xyz: tuple[float, float, float]
-    mobile2arm_base_yaw: float  # radians
-    tool2camera_xyz: tuple[float, float, float]
-    camera_pitch: float  # radians, positive = looking down towards the fingers
-    flange2tcp_xyz: tuple[float, float, float]
+    mobile2arm_base: MountConfig
+    tool2camera: CameraMountConfig
+    flange2tcp: TcpConfig
+
+    @property
+    def mobile2arm_base_xyz(self) -> tuple[float, float, float]:
+        m = self.mobile2arm_base
+        return (m.x, m.y, m.z)
+
+    @property
+    def mobile2arm_base_yaw(self) -> float:
+        return math.radians(self.mobile2arm_base.yaw_deg)
+
+    @property
+    def tool2camera_xyz(self) -> tuple[float, float, float]:
+        c = self.tool2camera
+        return (c.x, c.y, c.z)
+
+    @property
+    def camera_pitch(self) -> float:
+        """Radians, positive = looking down towards the fingers."""
+        return math.radians(self.tool2camera.pitch_deg)
+
+    @property
+    def flange2tcp_xyz(self) -> tuple[float, float, float]:
+        t = self.flange2tcp
+        return (t.x, t.y, t.z)
 
 
-@dataclass(frozen=True)
+Span3 = Annotated[Pair, Items(-3.0, 3.0)]
+
+
+@config_model
 class EnvelopeConfig:
-    x: tuple[float, float]
-    y: tuple[float, float]
-    z: tuple[float, float]
+    """TCP work envelope in the arm base frame, [min, max] per axis (metres)."""
+
+    x: Span3
+    y: Span3
+    z: Span3
 
 
-@dataclass(frozen=True)
+Mm = Annotated[Num, Field(ge=1.0, le=200.0)]
+
+
+@config_model
 class GripperConfig:
-    model: str
-    stroke_mm: tuple[float, float]
-    force_n: tuple[float, float]
-    default_force_n: float
-    speed_mm_s: tuple[float, float]
-    finger_width_mm: float
-    finger_thickness_mm: float
-    finger_depth_mm: float
-    clearance_mm: float
-    palm_width_mm: float = 92.0  # gripper body, along the closing direction
-    palm_height_mm: float = 64.0  # gripper body, across the closing direction
-    palm_setback_mm: float = 55.0  # from the TCP back to the body's front face
+    model: Str
+    stroke_mm: Annotated[Pair, Items(0.0, 500.0)]
+    force_n: Annotated[Pair, Items(0.0, 2000.0)]
+    default_force_n: Num = Field(description="within force_n")
+    speed_mm_s: Annotated[Pair, Items(0.0, 1000.0)]
+    finger_width_mm: Mm = Field(description="pad extent across the approach")
+    finger_thickness_mm: Num = Field(ge=1.0, le=100.0, description="along the closing axis")
+    finger_depth_mm: Mm = Field(description="pad length along the approach")
+    clearance_mm: Num = Field(ge=0.0, le=100.0, description="free space around each finger")
+    palm_width_mm: Num = Field(92.0, ge=1.0, le=500.0, description="body along the closing")
+    palm_height_mm: Num = Field(64.0, ge=1.0, le=500.0, description="body across the closing")
+    palm_setback_mm: Num = Field(55.0, ge=0.0, le=500.0, description="TCP -> body front face")
+
+    def __post_init__(self) -> None:
+        lo, hi = self.force_n
+        if not lo <= self.default_force_n <= hi:
+            side = "below the minimum" if self.default_force_n < lo else "above the maximum"
+            bound = lo if self.default_force_n < lo else hi
+            raise FieldError("default_force_n", f"value {self.default_force_n} is {side} {bound}")
 
     @property
     def max_opening_m(self) -> float:
         return self.stroke_mm[1] / 1000.0
 
 
-@dataclass(frozen=True)
+@config_model
 class SpeedsConfig:
-    linear_m_s: float
-    linear_acc_m_s2: float
-    joint_rad_s: float
-    joint_acc_rad_s2: float
-    base_m_s: float
-    base_acc_m_s2: float
-    base_yaw_rad_s: float
+    linear_m_s: Num = Field(ge=0.001, le=3.0, description="TCP speed of linear moves")
+    linear_acc_m_s2: Num = Field(ge=0.001, le=10.0)
+    joint_rad_s: Num = Field(ge=0.001, le=6.3)
+    joint_acc_rad_s2: Num = Field(ge=0.001, le=40.0)
+    base_m_s: Num = Field(ge=0.01, le=2.0)
+    base_acc_m_s2: Num = Field(ge=0.01, le=5.0)
+    base_yaw_rad_s: Num = Field(ge=0.01, le=3.0)
 
 
-@dataclass(frozen=True)
+@config_model
 class CameraConfig:
-    model: str
-    width: int
-    height: int
-    fovy_deg: float
-    baseline_m: float
-    depth_range_m: tuple[float, float]
-    # housing box (x along the baseline, y, z along the optical axis), centred between
-    # the two sensors and housing_back_mm behind them
-    housing_mm: tuple[float, float, float] = (175.0, 32.0, 30.0)
-    housing_back_mm: float = 18.0
+    model: Str
+    width: Int = Field(ge=16, le=8192)
+    height: Int = Field(ge=16, le=8192)
+    fovy_deg: Num = Field(ge=1.0, le=179.0)
+    baseline_m: Num = Field(ge=0.0, le=1.0)
+    depth_range_m: Annotated[Pair, Items(0.0, 100.0)] = Field(
+        description="the sensor's [min, max] depth; perception uses it"
+    )
+    housing_mm: Annotated[tuple[Num, Num, Num], Items(1.0, 1000.0)] = Field(
+        (175.0, 32.0, 30.0), description="housing box (x along the baseline, y, z optical)"
+    )
+    housing_back_mm: Num = Field(18.0, ge=-500.0, le=500.0, description="behind the sensors")
 
 
-@dataclass(frozen=True)
+@config_model
 class RobotConfig:
-    name: str
+    name: Str
     arm: ArmConfig
     frames: FramesConfig
     envelope: EnvelopeConfig
@@ -107,122 +232,5 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
     return robot_config_from_dict(load_yaml(p), source=str(p))
 
 
-def _xyz(r: ConfigReader, lo: float = -5.0, hi: float = 5.0) -> tuple[float, float, float]:
-    return (
-        r.number("x", lo=lo, hi=hi),
-        r.number("y", 0.0, lo=lo, hi=hi),
-        r.number("z", lo=lo, hi=hi),
-    )
-
-
 def robot_config_from_dict(data: dict[str, Any], *, source: str = "robot config") -> RobotConfig:
-    top = ConfigReader(data, source=source)
-    name = top.string("name")
-
-    a = top.section("arm")
-    dh = a.section("dh")
-    dh_a = dh.numbers("a", length=6, lo=-3.0, hi=3.0)
-    dh_alpha = dh.numbers("alpha", length=6, lo=-math.pi, hi=math.pi)
-    dh_d = dh.numbers("d", length=6, lo=-3.0, hi=3.0)
-    dh_off = dh.numbers("theta_offset", [0.0] * 6, length=6, lo=-math.pi, hi=math.pi)
-    dh.done()
-    raw_limits = a.raw("joint_limits_deg")
-    if not isinstance(raw_limits, list) or len(raw_limits) != 6:
-        raise a.error("joint_limits_deg", "expected 6 [min, max] pairs")
-    limits = []
-    for i, pair in enumerate(raw_limits):
-        lr = ConfigReader({"j": pair}, a.key("joint_limits_deg"), source)
-        lo_d, hi_d = lr.interval("j", lo=-720.0, hi=720.0)
-        del i
-        limits.append((math.radians(lo_d), math.radians(hi_d)))
-    arm = ArmConfig(
-        model=a.string("model"),
-        dh_a=dh_a,
-        dh_alpha=dh_alpha,
-        dh_d=dh_d,
-        dh_theta_offset=dh_off,
-        joint_limits=tuple(limits),
-        link_masses_kg=a.numbers("link_masses_kg", length=6, lo=0.0, hi=100.0),
-        max_joint_jump=math.radians(a.number("max_joint_jump_deg", 90.0, lo=1.0, hi=360.0)),
-    )
-    a.done()
-
-    f = top.section("frames")
-    m2a = f.section("mobile2arm_base")
-    m2a_xyz = _xyz(m2a)
-    m2a_yaw = math.radians(m2a.number("yaw_deg", 0.0, lo=-180.0, hi=180.0))
-    m2a.done()
-    t2c = f.section("tool2camera")
-    t2c_xyz = _xyz(t2c, -1.0, 1.0)
-    pitch = math.radians(t2c.number("pitch_deg", lo=-90.0, hi=90.0))
-    t2c.done()
-    f2t = f.section("flange2tcp")
-    f2t_xyz = (
-        f2t.number("x", 0.0, lo=-1.0, hi=1.0),
-        f2t.number("y", 0.0, lo=-1.0, hi=1.0),
-        f2t.number("z", lo=0.0, hi=1.0),
-    )
-    f2t.done()
-    f.done()
-    frames = FramesConfig(m2a_xyz, m2a_yaw, t2c_xyz, pitch, f2t_xyz)
-
-    e = top.section("envelope")
-    envelope = EnvelopeConfig(
-        x=e.interval("x", lo=-3.0, hi=3.0),
-        y=e.interval("y", lo=-3.0, hi=3.0),
-        z=e.interval("z", lo=-3.0, hi=3.0),
-    )
-    e.done()
-
-    g = top.section("gripper")
-    stroke = g.interval("stroke_mm", lo=0.0, hi=500.0)
-    force = g.interval("force_n", lo=0.0, hi=2000.0)
-    gripper = GripperConfig(
-        model=g.string("model"),
-        stroke_mm=stroke,
-        force_n=force,
-        default_force_n=g.number("default_force_n", lo=force[0], hi=force[1]),
-        speed_mm_s=g.interval("speed_mm_s", lo=0.0, hi=1000.0),
-        finger_width_mm=g.number("finger_width_mm", lo=1.0, hi=200.0),
-        finger_thickness_mm=g.number("finger_thickness_mm", lo=1.0, hi=100.0),
-        finger_depth_mm=g.number("finger_depth_mm", lo=1.0, hi=200.0),
-        clearance_mm=g.number("clearance_mm", lo=0.0, hi=100.0),
-        palm_width_mm=g.number("palm_width_mm", 92.0, lo=1.0, hi=500.0),
-        palm_height_mm=g.number("palm_height_mm", 64.0, lo=1.0, hi=500.0),
-        palm_setback_mm=g.number("palm_setback_mm", 55.0, lo=0.0, hi=500.0),
-    )
-    g.done()
-
-    s = top.section("speeds")
-    speeds = SpeedsConfig(
-        linear_m_s=s.number("linear_m_s", lo=0.001, hi=3.0),
-        linear_acc_m_s2=s.number("linear_acc_m_s2", lo=0.001, hi=10.0),
-        joint_rad_s=s.number("joint_rad_s", lo=0.001, hi=6.3),
-        joint_acc_rad_s2=s.number("joint_acc_rad_s2", lo=0.001, hi=40.0),
-        base_m_s=s.number("base_m_s", lo=0.01, hi=2.0),
-        base_acc_m_s2=s.number("base_acc_m_s2", lo=0.01, hi=5.0),
-        base_yaw_rad_s=s.number("base_yaw_rad_s", lo=0.01, hi=3.0),
-    )
-    s.done()
-
-    c = top.section("camera")
-    camera = CameraConfig(
-        model=c.string("model"),
-        width=c.integer("width", lo=16, hi=8192),
-        height=c.integer("height", lo=16, hi=8192),
-        fovy_deg=c.number("fovy_deg", lo=1.0, hi=179.0),
-        baseline_m=c.number("baseline_m", lo=0.0, hi=1.0),
-        depth_range_m=c.interval("depth_range_m", lo=0.0, hi=100.0),
-        housing_mm=_triple(
-            c.numbers("housing_mm", [175.0, 32.0, 30.0], length=3, lo=1.0, hi=1000.0)
-        ),
-        housing_back_mm=c.number("housing_back_mm", 18.0, lo=-500.0, hi=500.0),
-    )
-    c.done()
-    top.done()
-    return RobotConfig(name, arm, frames, envelope, gripper, speeds, camera)
-
-
-def _triple(v: tuple[float, ...]) -> tuple[float, float, float]:
-    """A 3-tuple (the reader checked the length)."""
-    return (float(v[0]), float(v[1]), float(v[2]))
+    return validate(RobotConfig, data, source=source)

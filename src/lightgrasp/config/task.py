@@ -1,59 +1,73 @@
-"""The task configuration (``configs/task.yaml``) as frozen dataclasses."""
+"""The task configuration (``configs/task.yaml``) as frozen pydantic models."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import typing
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-from lightgrasp.config.loader import ConfigReader, load_yaml
+from pydantic import Field
+
+from lightgrasp.config.loader import load_yaml, validate
+from lightgrasp.config.types import Int, Num, config_model
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "task.yaml"
 
+Pipeline = Literal["two-stage-crop", "two-stage-full", "one-stage", "detector+fallback"]
+PIPELINE_CHOICES: tuple[str, ...] = typing.get_args(Pipeline)
+Confidence = typing.Annotated[Num, Field(ge=0.0, le=1.0)]
 
-@dataclass(frozen=True)
+
+@config_model
 class TaskPerceptionConfig:
-    camera_side: str
-    detector_confidence: float
-    segmenter_confidence: float
-    posture_method: str
-    min_mask_pixels: int
-    pipeline: str = "two-stage-crop"  # one of lightgrasp.perception.pipeline.PIPELINES
-    far_detector_confidence: float = 0.7  # the coarse far view (before the alignment)
+    camera_side: Literal["left", "right"] = Field(
+        "left", description="primary sensor; the other one is the fallback"
+    )
+    detector_confidence: Confidence = Field(0.7, description="near-view detector threshold")
+    segmenter_confidence: Confidence = Field(0.6, description="segmenter threshold")
+    posture_method: Literal["depth", "paper"] = Field("depth", description="upright / lying")
+    min_mask_pixels: Int = Field(150, ge=1, description="smaller masks count as not detected")
+    pipeline: Pipeline = Field("two-stage-crop", description="perception pipeline")
+    far_detector_confidence: Confidence = Field(
+        0.7, description="threshold of the coarse far view (before the alignment)"
+    )
 
 
-PIPELINE_CHOICES = ("two-stage-crop", "two-stage-full", "one-stage", "detector+fallback")
-
-
-@dataclass(frozen=True)
+@config_model
 class AlignmentConfig:
-    designed_x_m: float
-    designed_y_m: float
-    place_x_m: float
-    near_view_distance_m: float
-    max_alignment_error_m: float
+    designed_x_m: Num = Field(ge=0.0, le=2.0, description="item in front of the arm base")
+    designed_y_m: Num = Field(0.0, ge=-1.0, le=1.0, description="item beside the arm base")
+    place_x_m: Num = Field(0.60, ge=0.0, le=2.0, description="delivery slot in front")
+    near_view_distance_m: Num = Field(ge=0.1, le=2.0, description="camera -> item, near view")
+    max_alignment_error_m: Num = Field(
+        0.05, ge=0.001, le=1.0, description="far vs near disagreeing more: re-detect"
+    )
 
 
-@dataclass(frozen=True)
+@config_model
 class MotionConfig:
-    pregrasp_distance_m: float
-    lift_height_m: float
-    place_clearance_m: float
-    carry_clearance_m: float
-    return_clearance_m: float
-    grip_force_n: float
-    grip_force_per_kg_n: float
-    settle_s: float
+    pregrasp_distance_m: Num = Field(ge=0.0, le=0.5, description="back-off along the approach")
+    lift_height_m: Num = Field(ge=0.0, le=0.3, description="lift off the board")
+    place_clearance_m: Num = Field(ge=0.0, le=0.1, description="release above the table top")
+    carry_clearance_m: Num = Field(0.08, ge=0.0, le=0.5, description="item above the table")
+    return_clearance_m: Num = Field(0.30, ge=0.0, le=1.0, description="rise before returning")
+    grip_force_n: Num = Field(20.0, ge=0.0, le=2000.0, description="the least grip force")
+    grip_force_per_kg_n: Num = Field(
+        0.0, ge=0.0, le=2000.0, description="force = max(grip_force_n, this x item mass)"
+    )
+    settle_s: Num = Field(0.3, ge=0.0, le=10.0)
 
 
-@dataclass(frozen=True)
+@config_model
 class RetryConfig:
-    detection_attempts: int
-    value_retries: int
-    far_retry_approach_m: float = 0.0  # far-view retries also move this much closer
+    detection_attempts: Int = Field(2, ge=1, le=10, description="re-position and retry")
+    value_retries: Int = Field(1, ge=0, le=10, description="automated retries, then critical")
+    far_retry_approach_m: Num = Field(
+        0.0, ge=0.0, le=1.0, description="far-view retries also move this much closer"
+    )
 
 
-@dataclass(frozen=True)
+@config_model
 class TaskConfig:
     perception: TaskPerceptionConfig
     alignment: AlignmentConfig
@@ -72,45 +86,4 @@ def load_task_config(path: str | Path | None = None) -> TaskConfig:
 
 
 def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") -> TaskConfig:
-    top = ConfigReader(data, source=source)
-    p = top.section("perception")
-    perception = TaskPerceptionConfig(
-        camera_side=p.string("camera_side", "left", choices=("left", "right")),
-        detector_confidence=p.number("detector_confidence", 0.7, lo=0.0, hi=1.0),
-        segmenter_confidence=p.number("segmenter_confidence", 0.6, lo=0.0, hi=1.0),
-        posture_method=p.string("posture_method", "depth", choices=("depth", "paper")),
-        min_mask_pixels=p.integer("min_mask_pixels", 150, lo=1),
-        pipeline=p.string("pipeline", "two-stage-crop", choices=PIPELINE_CHOICES),
-        far_detector_confidence=p.number("far_detector_confidence", 0.7, lo=0.0, hi=1.0),
-    )
-    p.done()
-    a = top.section("alignment")
-    alignment = AlignmentConfig(
-        designed_x_m=a.number("designed_x_m", lo=0.0, hi=2.0),
-        designed_y_m=a.number("designed_y_m", 0.0, lo=-1.0, hi=1.0),
-        place_x_m=a.number("place_x_m", 0.60, lo=0.0, hi=2.0),
-        near_view_distance_m=a.number("near_view_distance_m", lo=0.1, hi=2.0),
-        max_alignment_error_m=a.number("max_alignment_error_m", 0.05, lo=0.001, hi=1.0),
-    )
-    a.done()
-    m = top.section("motion")
-    motion = MotionConfig(
-        pregrasp_distance_m=m.number("pregrasp_distance_m", lo=0.0, hi=0.5),
-        lift_height_m=m.number("lift_height_m", lo=0.0, hi=0.3),
-        place_clearance_m=m.number("place_clearance_m", lo=0.0, hi=0.1),
-        carry_clearance_m=m.number("carry_clearance_m", 0.08, lo=0.0, hi=0.5),
-        return_clearance_m=m.number("return_clearance_m", 0.30, lo=0.0, hi=1.0),
-        grip_force_n=m.number("grip_force_n", 20.0, lo=0.0, hi=2000.0),
-        grip_force_per_kg_n=m.number("grip_force_per_kg_n", 0.0, lo=0.0, hi=2000.0),
-        settle_s=m.number("settle_s", 0.3, lo=0.0, hi=10.0),
-    )
-    m.done()
-    r = top.section("retries")
-    retries = RetryConfig(
-        detection_attempts=r.integer("detection_attempts", 2, lo=1, hi=10),
-        value_retries=r.integer("value_retries", 1, lo=0, hi=10),
-        far_retry_approach_m=r.number("far_retry_approach_m", 0.0, lo=0.0, hi=1.0),
-    )
-    r.done()
-    top.done()
-    return TaskConfig(perception, alignment, motion, retries)
+    return validate(TaskConfig, data, source=source)

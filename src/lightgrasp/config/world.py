@@ -1,23 +1,35 @@
-"""The site map (``configs/world.yaml``) as frozen dataclasses.
+"""The site map (``configs/world.yaml``) as frozen pydantic models.
 
 World frame: on the floor, z up; the shelf front faces -x, the robot starts in front of
-it facing +x; the delivery table is >= 3 m away. Metres and radians in the dataclasses
-(the YAML's ``_deg`` keys are converted).
+it facing +x; the delivery table is >= 3 m away. Fields mirror the YAML (metres,
+degrees where the key says ``_deg``); properties give radians.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-from lightgrasp.config.items import RGBA, parse_color
-from lightgrasp.config.loader import ConfigReader, load_yaml
-from lightgrasp.errors import ConfigError
+from pydantic import Field
+
+from lightgrasp.config.loader import load_yaml, validate
+from lightgrasp.config.types import (
+    Color,
+    FieldError,
+    Int,
+    Items,
+    Num,
+    Pair,
+    config_model,
+    parse_color,
+    radians,
+)
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "world.yaml"
 MIN_SHELF_TABLE_DISTANCE = 3.0
+Coord = Annotated[Num, Field(ge=-100.0, le=100.0)]
+Span = Annotated[Pair, Items(-100.0, 100.0)]
 
 
 def default_world_path() -> Path:
@@ -25,39 +37,71 @@ def default_world_path() -> Path:
     return _DEFAULT
 
 
-@dataclass(frozen=True)
+@config_model
 class PlanarPoseConfig:
-    """A mobile base pose in the world (metres, radians)."""
+    """A mobile base pose in the world (metres, degrees)."""
 
-    x: float
-    y: float
-    yaw: float
+    x: Coord
+    y: Coord
+    yaw_deg: Num = Field(0.0, ge=-360.0, le=360.0)
+
+    @property
+    def yaw(self) -> float:
+        """Radians."""
+        return math.radians(self.yaw_deg)
 
 
-@dataclass(frozen=True)
+@config_model
 class RowConfig:
-    setback: float
-    length: float
-    min_gap: float
-    extra_gap: float
-    shift: float
-    depth_jitter: float
-    yaw_jitter: float  # radians
-    lying_yaw: float  # radians
+    """Where the scene generator puts the items on the grasp board."""
+
+    setback: Num = Field(ge=0.0, description="footprint centre behind the front edge (<= depth)")
+    length: Num = Field(ge=0.1, description="usable board length (<= width)")
+    min_gap: Num = Field(ge=0.0, le=1.0, description="least spacing between footprints")
+    extra_gap: Num = Field(0.0, ge=0.0, le=1.0, description="random extra spacing per gap")
+    shift: Num = Field(0.0, ge=0.0, le=1.0, description="random shift of the row along y")
+    depth_jitter: Num = Field(0.0, ge=0.0, le=0.2, description="random +- x offset per item")
+    yaw_jitter_deg: Num = Field(0.0, ge=0.0, le=90.0, description="random +- yaw of every item")
+    lying_yaw_deg: Num = Field(0.0, ge=0.0, le=90.0, description="random +- yaw, lying items")
+
+    @property
+    def yaw_jitter(self) -> float:
+        return math.radians(self.yaw_jitter_deg)
+
+    @property
+    def lying_yaw(self) -> float:
+        return math.radians(self.lying_yaw_deg)
 
 
-@dataclass(frozen=True)
+@config_model
 class ShelfConfig:
-    front_x: float
-    center_y: float
-    width: float
-    depth: float
-    board_thickness: float
-    board_tops: tuple[float, ...]
-    grasp_board: int
-    height: float
-    rgba: RGBA
+    front_x: Coord = Field(description="world x of the boards' front edge")
+    center_y: Coord
+    width: Num = Field(ge=0.2, le=10.0)
+    depth: Num = Field(ge=0.1, le=2.0)
+    board_thickness: Num = Field(ge=0.005, le=0.1)
+    board_tops: Annotated[tuple[Num, ...], Items(0.0, 3.0)] = Field(
+        description="z of each board's top surface, increasing"
+    )
+    grasp_board: Int = Field(ge=0, description="index into board_tops")
+    height: Num = Field(ge=0.1, le=3.0, description="side and back panels (>= top board)")
+    rgba: Color = Field(parse_color("#b98a5a"), validation_alias="color")
     row: RowConfig
+
+    def __post_init__(self) -> None:
+        tops = self.board_tops
+        if not tops or any(b <= a for a, b in zip(tops, tops[1:], strict=False)):
+            raise FieldError("board_tops", f"expected increasing board heights, got {list(tops)}")
+        if self.grasp_board > len(tops) - 1:
+            raise FieldError(
+                "grasp_board", f"value {self.grasp_board} is above the maximum {len(tops) - 1}"
+            )
+        if self.height < tops[-1]:
+            raise FieldError("height", f"shelf height {self.height} is below the top board")
+        if self.row.setback > self.depth:
+            raise FieldError("row", f"setback {self.row.setback} exceeds the depth {self.depth}")
+        if self.row.length > self.width:
+            raise FieldError("row", f"length {self.row.length} exceeds the width {self.width}")
 
     @property
     def grasp_board_top(self) -> float:
@@ -69,18 +113,30 @@ class ShelfConfig:
         return 0.0
 
 
-@dataclass(frozen=True)
+@config_model
 class TableConfig:
-    center_x: float
-    center_y: float
-    size_x: float
-    size_y: float
-    height: float
-    rgba: RGBA
-    zone_x: tuple[float, float]
-    zone_y: tuple[float, float]
-    slots: tuple[tuple[float, float], ...]
-    approach: PlanarPoseConfig
+    center_x: Coord
+    center_y: Coord
+    size_x: Num = Field(ge=0.1, le=10.0)
+    size_y: Num = Field(ge=0.1, le=10.0)
+    height: Num = Field(ge=0.1, le=2.0, description="top surface z")
+    rgba: Color = Field(parse_color("#8c8c8c"), validation_alias="color")
+    zone_x: Span = Field(description="delivery zone on the table top (world x)")
+    zone_y: Span = Field(description="delivery zone on the table top (world y)")
+    slots: Annotated[tuple[Annotated[tuple[Coord, Coord], Items()], ...], Items()] = Field(
+        min_length=1, description="delivery points (x, y) inside the zone, used in order"
+    )
+    approach: PlanarPoseConfig = Field(description="base pose that faces the table")
+
+    def __post_init__(self) -> None:
+        cx, cy, hx, hy = self.center_x, self.center_y, self.size_x / 2, self.size_y / 2
+        if not (cx - hx <= self.zone_x[0] and self.zone_x[1] <= cx + hx):
+            raise FieldError("zone_x", f"zone {list(self.zone_x)} is not on the table top")
+        if not (cy - hy <= self.zone_y[0] and self.zone_y[1] <= cy + hy):
+            raise FieldError("zone_y", f"zone {list(self.zone_y)} is not on the table top")
+        for i, (x, y) in enumerate(self.slots):
+            if not self.in_zone(x, y):
+                raise FieldError(f"slots[{i}]", f"slot ({x}, {y}) is outside the delivery zone")
 
     @property
     def top_z(self) -> float:
@@ -95,27 +151,50 @@ class TableConfig:
         return self.zone_x[0] <= x <= self.zone_x[1] and self.zone_y[0] <= y <= self.zone_y[1]
 
 
-@dataclass(frozen=True)
+@config_model
 class RobotPlacementConfig:
     start: PlanarPoseConfig
-    observe_q: tuple[float, ...]  # radians
+    observe_q_deg: Annotated[tuple[Num, Num, Num, Num, Num, Num], Items(-360.0, 360.0)] = Field(
+        description="the observe joints (deg)"
+    )
+
+    @property
+    def observe_q(self) -> tuple[float, ...]:
+        """Radians."""
+        return radians(self.observe_q_deg)
 
 
-@dataclass(frozen=True)
+@config_model
 class SimParamsConfig:
-    timestep: float
-    impratio: float
-    contact_force_limit_n: float
-    base_yaw_acc: float  # rad/s^2
-    settle_timeout_s: float
+    timestep: Num = Field(0.002, ge=1e-4, le=0.01)
+    impratio: Num = Field(10.0, ge=1.0, le=100.0)
+    contact_force_limit_n: Num = Field(
+        150.0, ge=1.0, le=1e4, description="arm / gripper body contact force that stops a move"
+    )
+    base_yaw_acc_deg_s2: Num = Field(60.0, ge=1.0, le=1000.0)
+    settle_timeout_s: Num = Field(1.5, ge=0.0, le=30.0)
+
+    @property
+    def base_yaw_acc(self) -> float:
+        """rad/s^2."""
+        return math.radians(self.base_yaw_acc_deg_s2)
 
 
-@dataclass(frozen=True)
+@config_model
 class WorldConfig:
     shelf: ShelfConfig
     table: TableConfig
     robot: RobotPlacementConfig
-    sim: SimParamsConfig
+    sim: SimParamsConfig = Field(default_factory=SimParamsConfig)
+
+    def __post_init__(self) -> None:
+        gap = self.shelf.front_x - (self.table.center_x + self.table.size_x / 2)
+        if gap < MIN_SHELF_TABLE_DISTANCE:
+            raise FieldError(
+                "table",
+                f"the table front is {gap:.2f} m from the shelf; the benchmark needs "
+                f">= {MIN_SHELF_TABLE_DISTANCE} m",
+            )
 
 
 def load_world_config(path: str | Path | None = None) -> WorldConfig:
@@ -124,116 +203,5 @@ def load_world_config(path: str | Path | None = None) -> WorldConfig:
     return world_config_from_dict(load_yaml(p), source=str(p))
 
 
-def _pose(r: ConfigReader) -> PlanarPoseConfig:
-    pose = PlanarPoseConfig(
-        x=r.number("x", lo=-100.0, hi=100.0),
-        y=r.number("y", lo=-100.0, hi=100.0),
-        yaw=math.radians(r.number("yaw_deg", 0.0, lo=-360.0, hi=360.0)),
-    )
-    r.done()
-    return pose
-
-
-def _shelf(r: ConfigReader) -> ShelfConfig:
-    tops = r.numbers("board_tops", lo=0.0, hi=3.0)
-    if not tops or any(b <= a for a, b in zip(tops, tops[1:], strict=False)):
-        raise r.error("board_tops", f"expected increasing board heights, got {list(tops)}")
-    grasp = r.integer("grasp_board", lo=0, hi=len(tops) - 1)
-    thickness = r.number("board_thickness", lo=0.005, hi=0.1)
-    height = r.number("height", lo=0.1, hi=3.0)
-    if height < tops[-1]:
-        raise r.error("height", f"shelf height {height} is below the top board {tops[-1]}")
-    width = r.number("width", lo=0.2, hi=10.0)
-    depth = r.number("depth", lo=0.1, hi=2.0)
-    row_r = r.section("row")
-    row = RowConfig(
-        setback=row_r.number("setback", lo=0.0, hi=depth),
-        length=row_r.number("length", lo=0.1, hi=width),
-        min_gap=row_r.number("min_gap", lo=0.0, hi=1.0),
-        extra_gap=row_r.number("extra_gap", 0.0, lo=0.0, hi=1.0),
-        shift=row_r.number("shift", 0.0, lo=0.0, hi=1.0),
-        depth_jitter=row_r.number("depth_jitter", 0.0, lo=0.0, hi=0.2),
-        yaw_jitter=math.radians(row_r.number("yaw_jitter_deg", 0.0, lo=0.0, hi=90.0)),
-        lying_yaw=math.radians(row_r.number("lying_yaw_deg", 0.0, lo=0.0, hi=90.0)),
-    )
-    row_r.done()
-    shelf = ShelfConfig(
-        front_x=r.number("front_x", lo=-100.0, hi=100.0),
-        center_y=r.number("center_y", lo=-100.0, hi=100.0),
-        width=width,
-        depth=depth,
-        board_thickness=thickness,
-        board_tops=tops,
-        grasp_board=grasp,
-        height=height,
-        rgba=parse_color(r.raw("color", "#b98a5a"), lambda m: r.error("color", m)),
-        row=row,
-    )
-    r.done()
-    return shelf
-
-
-def _table(r: ConfigReader, source: str) -> TableConfig:
-    cx = r.number("center_x", lo=-100.0, hi=100.0)
-    cy = r.number("center_y", lo=-100.0, hi=100.0)
-    sx = r.number("size_x", lo=0.1, hi=10.0)
-    sy = r.number("size_y", lo=0.1, hi=10.0)
-    zone_x = r.interval("zone_x", lo=-100.0, hi=100.0)
-    zone_y = r.interval("zone_y", lo=-100.0, hi=100.0)
-    if not (cx - sx / 2 <= zone_x[0] and zone_x[1] <= cx + sx / 2):
-        raise r.error("zone_x", f"zone {list(zone_x)} is not on the table top")
-    if not (cy - sy / 2 <= zone_y[0] and zone_y[1] <= cy + sy / 2):
-        raise r.error("zone_y", f"zone {list(zone_y)} is not on the table top")
-    raw_slots = r.raw("slots")
-    if not isinstance(raw_slots, list) or not raw_slots:
-        raise r.error("slots", "expected a non-empty list of [x, y] points")
-    slots = []
-    for i, s in enumerate(raw_slots):
-        sr = ConfigReader({f"slots[{i}]": s}, r.key("").rstrip("."), source)
-        x, y = sr.numbers(f"slots[{i}]", length=2, lo=-100.0, hi=100.0)
-        if not (zone_x[0] <= x <= zone_x[1] and zone_y[0] <= y <= zone_y[1]):
-            raise r.error(f"slots[{i}]", f"slot ({x}, {y}) is outside the delivery zone")
-        slots.append((x, y))
-    table = TableConfig(
-        center_x=cx,
-        center_y=cy,
-        size_x=sx,
-        size_y=sy,
-        height=r.number("height", lo=0.1, hi=2.0),
-        rgba=parse_color(r.raw("color", "#8c8c8c"), lambda m: r.error("color", m)),
-        zone_x=zone_x,
-        zone_y=zone_y,
-        slots=tuple(slots),
-        approach=_pose(r.section("approach")),
-    )
-    r.done()
-    return table
-
-
 def world_config_from_dict(data: dict[str, Any], *, source: str = "world config") -> WorldConfig:
-    top = ConfigReader(data, source=source)
-    shelf = _shelf(top.section("shelf"))
-    table = _table(top.section("table"), source)
-    rr = top.section("robot")
-    q = rr.numbers("observe_q_deg", length=6, lo=-360.0, hi=360.0)
-    robot = RobotPlacementConfig(
-        start=_pose(rr.section("start")), observe_q=tuple(math.radians(v) for v in q)
-    )
-    rr.done()
-    sr = top.section("sim", optional=True)
-    sim = SimParamsConfig(
-        timestep=sr.number("timestep", 0.002, lo=1e-4, hi=0.01),
-        impratio=sr.number("impratio", 10.0, lo=1.0, hi=100.0),
-        contact_force_limit_n=sr.number("contact_force_limit_n", 150.0, lo=1.0, hi=1e4),
-        base_yaw_acc=math.radians(sr.number("base_yaw_acc_deg_s2", 60.0, lo=1.0, hi=1000.0)),
-        settle_timeout_s=sr.number("settle_timeout_s", 1.5, lo=0.0, hi=30.0),
-    )
-    sr.done()
-    top.done()
-    gap = shelf.front_x - (table.center_x + table.size_x / 2)
-    if gap < MIN_SHELF_TABLE_DISTANCE:
-        raise ConfigError(
-            f"{source}: table: the table front is {gap:.2f} m from the shelf; the benchmark "
-            f"needs >= {MIN_SHELF_TABLE_DISTANCE} m"
-        )
-    return WorldConfig(shelf, table, robot, sim)
+    return validate(WorldConfig, data, source=source)

@@ -1,23 +1,39 @@
-"""The dataset generator's configuration (``configs/dataset.yaml``) as frozen dataclasses.
+"""The dataset generator's configuration (``configs/dataset.yaml``) as frozen pydantic models.
 
 Everything the domain randomisation draws from lives here; the generator takes a
 :class:`DatasetConfig` and nothing else. Distractor shapes are written in the item
-catalogue's own format and loaded with :func:`lightgrasp.config.items.item_catalogue_from_dict`.
+catalogue's own format (:class:`lightgrasp.config.items.ItemSpec`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+import typing
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
-from lightgrasp.config.items import ItemCatalogue, item_catalogue_from_dict
-from lightgrasp.config.loader import ConfigReader, load_yaml
-from lightgrasp.errors import ConfigError
+from pydantic import AfterValidator, Field
+from pydantic.json_schema import SkipJsonSchema
+
+from lightgrasp.config.items import ItemCatalogue, ItemName, ItemSpec, catalogue_from_specs
+from lightgrasp.config.loader import load_yaml, validate
+from lightgrasp.config.types import FieldError, Int, Items, Num, Pair, config_model
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "dataset.yaml"
-IMAGE_FORMATS = ("png", "jpg")
+ImageFormat = Literal["png", "jpg"]
+IMAGE_FORMATS: tuple[str, ...] = typing.get_args(ImageFormat)
+Prob = Annotated[Num, Field(ge=0.0, le=1.0)]
+
+
+def _ordered(v: tuple[int, int]) -> tuple[int, int]:
+    if v[0] > v[1]:
+        raise ValueError(f"interval must be [min, max] with min <= max, got {list(v)}")
+    return v
+
+
+Count = Annotated[tuple[Int, Int], AfterValidator(_ordered)]
+"""A ``[min, max]`` range of whole numbers; bound it with ``Items(lo, hi)``."""
 
 
 def default_dataset_config_path() -> Path:
@@ -25,80 +41,139 @@ def default_dataset_config_path() -> Path:
     return _DEFAULT
 
 
-@dataclass(frozen=True)
+@config_model
+class ImageConfig:
+    format: ImageFormat = Field("png", description="png (lossless) | jpg")
+    jpeg_quality: Int = Field(95, ge=50, le=100)
+
+
+@config_model
 class SceneRandomConfig:
-    row_items: tuple[int, int]
-    level_prob: float
-    lying_prob: float
-    lower_board_prob: float
-    lower_board_items: tuple[int, int]
-    distractor_prob: float
-    distractors: tuple[int, int]
+    row_items: Annotated[Count, Items(1, 12)] = Field(description="items in the grasp row")
+    level_prob: Prob = Field(description="the row is exactly one level's item set")
+    lying_prob: Prob = Field(description="an item that may lie, lies")
+    lower_board_prob: Prob = Field(description="more labelled items on the board below")
+    lower_board_items: Annotated[Count, Items(1, 6)]
+    distractor_prob: Prob = Field(description="unlabelled distractor shapes in the row")
+    distractors: Annotated[Count, Items(1, 6)]
 
 
-@dataclass(frozen=True)
+@config_model
 class ViewJitter:
-    """Uniform +- jitter of one view (metres, radians)."""
+    """Uniform +- jitter of the far view (metres, degrees in the YAML)."""
 
-    base_xy: tuple[float, float]
-    base_yaw: float
-    joint: float
-    target: float = 0.0
-    distance: float = 0.0
+    base_xy_m: Annotated[tuple[Num, Num], Items(0.0, 1.0)] = Field(description="base x, y")
+    base_yaw_deg: Num = Field(ge=0.0, le=45.0)
+    joint_deg: Num = Field(ge=0.0, le=20.0, description="every observe joint")
+
+    @property
+    def base_xy(self) -> tuple[float, float]:
+        return self.base_xy_m
+
+    @property
+    def base_yaw(self) -> float:
+        return math.radians(self.base_yaw_deg)
+
+    @property
+    def joint(self) -> float:
+        return math.radians(self.joint_deg)
+
+    @property
+    def target(self) -> float:
+        return 0.0
+
+    @property
+    def distance(self) -> float:
+        return 0.0
 
 
-@dataclass(frozen=True)
+@config_model
+class NearJitter(ViewJitter):
+    """The near view's jitter: also the far estimate's error and the distance error."""
+
+    target_m: Num = Field(ge=0.0, le=0.2, description="error of the far item estimate")
+    distance_m: Num = Field(ge=0.0, le=0.2, description="nearer / further than designed")
+
+    @property
+    def target(self) -> float:
+        return self.target_m
+
+    @property
+    def distance(self) -> float:
+        return self.distance_m
+
+
+@config_model
 class ViewConfig:
-    far_prob: float
-    right_prob: float
+    far_prob: Prob = Field(description="far view (start pose); else the near view")
+    right_prob: Prob = Field(description="right sensor instead of the left one")
     far: ViewJitter
-    near: ViewJitter
+    near: NearJitter
 
 
-@dataclass(frozen=True)
+@config_model
 class AppearanceConfig:
-    light_diffuse: tuple[float, float]
-    light_dir: float
-    headlight: tuple[float, float]
-    item_tint: float
-    scene_tint: float
-    shadow_prob: float
+    light_diffuse: Annotated[Pair, Items(0.0, 3.0)] = Field(description="factor per light")
+    light_dir: Num = Field(ge=0.0, le=1.0, description="+- on each light direction x, y")
+    headlight: Annotated[Pair, Items(0.0, 3.0)]
+    item_tint: Num = Field(ge=0.0, le=0.5, description="sigma of the per-item colour factor")
+    scene_tint: Num = Field(ge=0.0, le=0.5, description="+- factor on the scene colours")
+    shadow_prob: Prob
 
 
-@dataclass(frozen=True)
+@config_model
 class SensorConfig:
-    brightness: float
-    noise_sigma: tuple[float, float]
-    blur_prob: float
-    blur_sigma: tuple[float, float]
+    brightness: Num = Field(ge=0.0, le=0.9, description="+- fraction")
+    noise_sigma: Annotated[Pair, Items(0.0, 50.0)] = Field(description="RGB noise (0-255)")
+    blur_prob: Prob
+    blur_sigma: Annotated[Pair, Items(0.05, 5.0)]
 
 
-@dataclass(frozen=True)
+@config_model
 class LabelConfig:
-    min_visible_fraction: float
-    min_pixels: int
-    polygon_epsilon_px: float
+    min_visible_fraction: Num = Field(ge=0.0, le=1.0, description="visible / unoccluded")
+    min_pixels: Int = Field(ge=1, le=100000)
+    polygon_epsilon_px: Num = Field(ge=0.0, le=10.0, description="cv2.approxPolyDP")
 
 
-@dataclass(frozen=True)
+@config_model
 class SheetConfig:
-    columns: int
-    rows: int
-    thumb_width: int
+    columns: Int = Field(4, ge=1, le=16)
+    rows: Int = Field(3, ge=1, le=16)
+    thumb_width: Int = Field(336, ge=64, le=1344)
 
 
-@dataclass(frozen=True)
+@config_model
 class DatasetConfig:
-    image_format: str
-    jpeg_quality: int
+    image: ImageConfig
     scene: SceneRandomConfig
     views: ViewConfig
     appearance: AppearanceConfig
     sensor: SensorConfig
     labels: LabelConfig
-    sheet: SheetConfig
-    distractors: ItemCatalogue
-    source: str = ""
+    sheet: SheetConfig = Field(validation_alias="contact_sheet")
+    distractor_specs: dict[ItemName, ItemSpec] = Field(
+        default_factory=dict,
+        validation_alias="distractors",
+        description="unlabelled shapes, in the item catalogue's format",
+    )
+    source: SkipJsonSchema[str] = ""
+
+    def __post_init__(self) -> None:
+        if self.scene.distractor_prob > 0 and not self.distractor_specs:
+            raise FieldError("scene", "distractor_prob > 0 needs at least one distractor")
+
+    @property
+    def image_format(self) -> str:
+        return self.image.format
+
+    @property
+    def jpeg_quality(self) -> int:
+        return self.image.jpeg_quality
+
+    @functools.cached_property
+    def distractors(self) -> ItemCatalogue:
+        return catalogue_from_specs(self.distractor_specs)
 
 
 def load_dataset_config(path: str | Path | None = None) -> DatasetConfig:
@@ -107,113 +182,8 @@ def load_dataset_config(path: str | Path | None = None) -> DatasetConfig:
     return dataset_config_from_dict(load_yaml(p), source=str(p))
 
 
-def _count_range(r: ConfigReader, name: str, lo: int, hi: int) -> tuple[int, int]:
-    a, b = r.interval(name, lo=lo, hi=hi)
-    if a != int(a) or b != int(b):
-        raise r.error(name, f"expected whole numbers, got [{a}, {b}]")
-    return (int(a), int(b))
-
-
-def _prob(r: ConfigReader, name: str) -> float:
-    return r.number(name, lo=0.0, hi=1.0)
-
-
-def _jitter(r: ConfigReader, *, near: bool) -> ViewJitter:
-    xy = r.numbers("base_xy_m", length=2, lo=0.0, hi=1.0)
-    out = ViewJitter(
-        base_xy=(xy[0], xy[1]),
-        base_yaw=math.radians(r.number("base_yaw_deg", lo=0.0, hi=45.0)),
-        joint=math.radians(r.number("joint_deg", lo=0.0, hi=20.0)),
-        target=r.number("target_m", lo=0.0, hi=0.2) if near else 0.0,
-        distance=r.number("distance_m", lo=0.0, hi=0.2) if near else 0.0,
-    )
-    r.done()
-    return out
-
-
 def dataset_config_from_dict(
     data: dict[str, Any], *, source: str = "dataset config"
 ) -> DatasetConfig:
-    top = ConfigReader(data, source=source)
-    img = top.section("image")
-    fmt = img.string("format", "png", choices=IMAGE_FORMATS)
-    quality = img.integer("jpeg_quality", 95, lo=50, hi=100)
-    img.done()
-
-    s = top.section("scene")
-    scene = SceneRandomConfig(
-        row_items=_count_range(s, "row_items", 1, 12),
-        level_prob=_prob(s, "level_prob"),
-        lying_prob=_prob(s, "lying_prob"),
-        lower_board_prob=_prob(s, "lower_board_prob"),
-        lower_board_items=_count_range(s, "lower_board_items", 1, 6),
-        distractor_prob=_prob(s, "distractor_prob"),
-        distractors=_count_range(s, "distractors", 1, 6),
-    )
-    s.done()
-
-    v = top.section("views")
-    views = ViewConfig(
-        far_prob=_prob(v, "far_prob"),
-        right_prob=_prob(v, "right_prob"),
-        far=_jitter(v.section("far"), near=False),
-        near=_jitter(v.section("near"), near=True),
-    )
-    v.done()
-
-    a = top.section("appearance")
-    appearance = AppearanceConfig(
-        light_diffuse=a.interval("light_diffuse", lo=0.0, hi=3.0),
-        light_dir=a.number("light_dir", lo=0.0, hi=1.0),
-        headlight=a.interval("headlight", lo=0.0, hi=3.0),
-        item_tint=a.number("item_tint", lo=0.0, hi=0.5),
-        scene_tint=a.number("scene_tint", lo=0.0, hi=0.5),
-        shadow_prob=_prob(a, "shadow_prob"),
-    )
-    a.done()
-
-    n = top.section("sensor")
-    sensor = SensorConfig(
-        brightness=n.number("brightness", lo=0.0, hi=0.9),
-        noise_sigma=n.interval("noise_sigma", lo=0.0, hi=50.0),
-        blur_prob=_prob(n, "blur_prob"),
-        blur_sigma=n.interval("blur_sigma", lo=0.05, hi=5.0),
-    )
-    n.done()
-
-    lab = top.section("labels")
-    labels = LabelConfig(
-        min_visible_fraction=lab.number("min_visible_fraction", lo=0.0, hi=1.0),
-        min_pixels=lab.integer("min_pixels", lo=1, hi=100000),
-        polygon_epsilon_px=lab.number("polygon_epsilon_px", lo=0.0, hi=10.0),
-    )
-    lab.done()
-
-    sh = top.section("contact_sheet")
-    sheet = SheetConfig(
-        columns=sh.integer("columns", 4, lo=1, hi=16),
-        rows=sh.integer("rows", 3, lo=1, hi=16),
-        thumb_width=sh.integer("thumb_width", 336, lo=64, hi=1344),
-    )
-    sh.done()
-
-    raw = top.raw("distractors", {})
-    top.done()
-    if raw:
-        distractors = item_catalogue_from_dict({"items": raw}, source=f"{source}: distractors")
-    else:
-        distractors = ItemCatalogue(())
-    if scene.distractor_prob > 0 and not distractors.items:
-        raise ConfigError(f"{source}: scene.distractor_prob > 0 needs at least one distractor")
-    return DatasetConfig(
-        image_format=fmt,
-        jpeg_quality=quality,
-        scene=scene,
-        views=views,
-        appearance=appearance,
-        sensor=sensor,
-        labels=labels,
-        sheet=sheet,
-        distractors=distractors,
-        source=source,
-    )
+    body = {**data, "source": source} if isinstance(data, dict) else data
+    return validate(DatasetConfig, body, source=source)
