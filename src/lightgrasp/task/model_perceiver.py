@@ -10,14 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from lightgrasp.config.robot import RobotConfig, load_robot_config
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.hardware.protocols import Frame
-from lightgrasp.perception.models.prompt import MaskLimits, MaskRejectedError
-from lightgrasp.perception.pipeline import (
-    PerceptionPipeline,
-    PerceptionResult,
-    PipelineConfig,
-)
+from lightgrasp.perception.models.prompt import MaskRejectedError
+from lightgrasp.perception.pipeline import PerceptionPipeline, PerceptionResult
+from lightgrasp.perception.settings import pipeline_config
 from lightgrasp.task.perceivers import ItemNotFoundError, ItemObservation
 
 
@@ -38,19 +36,16 @@ class ModelPerceiver:
         pipeline: str | None = None,
         models_dir: str | Path | None = None,
         threads: int = 2,
+        robot_cfg: RobotConfig | None = None,
     ) -> ModelPerceiver:
-        """Thresholds and the minimum mask size from the task configuration. Missing model
+        """Thresholds and the minimum mask size from the task configuration, the valid
+        depth range from the robot's camera (``robot_cfg``, default the shipped robot
+        config): :func:`~lightgrasp.perception.settings.pipeline_config`. Missing model
         files raise :class:`~lightgrasp.errors.ModelNotInstalledError`. ``pipeline``
         overrides the configuration's ``perception.pipeline``."""
-        p = task_cfg.perception
-        cfg = PipelineConfig(
-            pipeline=pipeline or p.pipeline,
-            models_dir=Path(models_dir) if models_dir is not None else None,
-            detector_confidence=p.detector_confidence,
-            decode_confidence=min(p.detector_confidence, p.far_detector_confidence),
-            segmenter_confidence=p.segmenter_confidence,
-            threads=threads,
-            limits=MaskLimits(min_pixels=p.min_mask_pixels),
+        robot = robot_cfg if robot_cfg is not None else load_robot_config()
+        cfg = pipeline_config(
+            task_cfg, robot, pipeline=pipeline, models_dir=models_dir, threads=threads
         )
         return cls(PerceptionPipeline.from_config(cfg))
 

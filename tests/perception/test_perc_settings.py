@@ -1,0 +1,45 @@
+"""The task + robot config -> pipeline config translation: one place, the camera's depth."""
+
+from __future__ import annotations
+
+import copy
+import shutil
+from pathlib import Path
+
+import pytest
+
+from lightgrasp.config.loader import load_yaml
+from lightgrasp.config.robot import default_robot_config_path, robot_config_from_dict
+from lightgrasp.perception.models.files import MODEL_FILES
+from lightgrasp.perception.settings import pipeline_config
+from lightgrasp.task.model_perceiver import ModelPerceiver
+
+FIX = Path(__file__).resolve().parents[1] / "fixtures"
+
+
+def test_depth_range_is_the_cameras_and_thresholds_the_tasks(configs) -> None:
+    robot, task = configs[0], configs[1]
+    cfg = pipeline_config(task, robot)
+    assert (cfg.min_depth, cfg.max_depth) == robot.camera.depth_range_m == (0.3, 20.0)
+    p = task.perception
+    assert cfg.pipeline == p.pipeline
+    assert cfg.detector_confidence == p.detector_confidence
+    assert cfg.decode_confidence == min(p.detector_confidence, p.far_detector_confidence)
+    assert cfg.segmenter_confidence == p.segmenter_confidence
+    assert cfg.limits.min_pixels == p.min_mask_pixels
+    assert pipeline_config(task, robot, pipeline="one-stage").pipeline == "one-stage"
+
+
+def test_another_camera_range_reaches_the_pipeline(configs, tmp_path: Path) -> None:
+    data = copy.deepcopy(load_yaml(default_robot_config_path()))
+    data["camera"]["depth_range_m"] = [0.5, 6.0]
+    robot = robot_config_from_dict(data)
+    files = {"detector": "tiny_detector", "segmenter": "tiny_segmenter"}
+    for role, stem in files.items():
+        shutil.copy(FIX / f"{stem}.onnx", tmp_path / MODEL_FILES[role])
+    perceiver = ModelPerceiver.from_task_config(
+        configs[1], models_dir=tmp_path, threads=1, robot_cfg=robot
+    )
+    assert (perceiver.pipeline.min_depth, perceiver.pipeline.max_depth) == (0.5, 6.0)
+    default = ModelPerceiver.from_task_config(configs[1], models_dir=tmp_path, threads=1)
+    assert default.pipeline.min_depth == pytest.approx(0.3)
