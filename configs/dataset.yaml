@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schemas/dataset.json
 # lightgrasp dataset generator: domain randomisation of the rendered training frames.
 # Loaded by lightgrasp.data.config.load_dataset_config; unknown keys are errors.
 # Units: metres and degrees (_deg); probabilities in [0, 1]. See docs/dataset.md.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schemas/items.json
 # lightgrasp item catalogue: the paper's benchmark items (Mansakul et al. 2025, sec. 2.5
 # and 3) as MuJoCo shape primitives. Loaded by lightgrasp.config.items.load_item_catalogue;
 # unknown keys are errors. Add an item by adding an entry: no code needed.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schemas/robot-real.json
 # lightgrasp real hardware: the paper's robot (UR16e on a MiR100, Robotiq 2F-85 on the
 # UR's URCap socket, ZED 2i eye-in-hand). Loaded by
 # lightgrasp.config.hardware.load_hardware_config; unknown keys are errors. Paths are

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schemas/robot.json
 # lightgrasp robot model: the paper's mobile manipulator (UR16e on a MiR100,
 # Robotiq 2F-85, ZED 2i eye-in-hand). Units: metres, radians unless the key says _deg,
 # _mm or _n. Loaded by lightgrasp.config.load_robot_config; unknown keys are errors.

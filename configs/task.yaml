@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schemas/task.json
 # The pick-and-pack task (paper section 2.4-2.5). Metres, degrees where the key says so.
 # Loaded by lightgrasp.config.load_task_config; unknown keys are errors.
 perception:

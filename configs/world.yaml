@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schemas/world.json
 # lightgrasp site map: the benchmark world (paper sec. 2.5). Loaded by
 # lightgrasp.config.world.load_world_config; the simulator builds the scene from it and
 # the task loop reads the same file for its navigation targets. Unknown keys are errors.

@@ -32,6 +32,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("train", "lightgrasp.cli.train"),
     ("evaluate", "lightgrasp.cli.evaluate"),
     ("console", "lightgrasp.cli.console"),
+    ("config", "lightgrasp.cli.config"),
 )
 
 
