@@ -3,11 +3,11 @@
 # export ONNX, evaluate on the test split. Every step is resumable: re-run the script
 # after an interruption (a killed session) and it continues where it stopped:
 #   - the generator skips frames already written (same seed -> same bytes);
-#   - training resumes from /work/datasets/runs/NAME/weights/last.pt, or from
+#   - training resumes from runs/train/NAME/weights/last.pt, or from
 #     models/checkpoints/NAME_last.pt when the runs folder is gone;
 #   - a finished run is only re-exported and re-evaluated.
 # Usage (from the repository root; see docs/dataset.md):
-#   nohup nice -n 19 scripts/train_models.sh > /work/datasets/logs/train_models.log 2>&1 &
+#   nohup nice -n 19 scripts/train_models.sh > runs/logs/train_models.log 2>&1 &
 #   STEPS="data det" scripts/train_models.sh      # only some steps
 # Environment: DATA (dataset folder), NUM_TRAIN / NUM_VAL / NUM_TEST, SEED, EPOCHS_DET,
 # EPOCHS_DET2, EPOCHS_SEG_ITEMS, EPOCHS_SEG, IMGSZ, IMGSZ_CROPS, EPOCHS_CROPS, EXPORT_CROPS, WORKERS (render processes), TRAIN_PY
@@ -16,7 +16,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-DATA=${DATA:-/work/datasets/grocery}
+DATA=${DATA:-datasets/grocery}
 NUM_TRAIN=${NUM_TRAIN:-2400}
 NUM_VAL=${NUM_VAL:-200}
 NUM_TEST=${NUM_TEST:-400}
@@ -31,7 +31,7 @@ IMGSZ_CROPS=${IMGSZ_CROPS:-256}
 EXPORT_CROPS=${EXPORT_CROPS:-224x224}  # the crop segmenter runs at 224 (val: as good as 256, 0.77x the pixels)
 EPOCHS_CROPS=${EPOCHS_CROPS:-6}
 STEPS=${STEPS:-"data crops det det2 seg-crops seg-items seg"}
-TRAIN_PY=${TRAIN_PY:-/work/venv-train/bin/python}
+TRAIN_PY=${TRAIN_PY:-python}  # a Python with the train extra
 RUN_PY=${RUN_PY:-python}
 
 log() { echo "[$(date '+%F %T')] $*"; }
@@ -56,7 +56,7 @@ fi
 train() {
   local kind=$1 name=$2 epochs=$3 imgsz=$4 init=${5:-} resume=() out=${OUT:-$2}
   shift $(($# < 5 ? $# : 5))
-  if [[ -f /work/datasets/runs/$name/weights/last.pt || -f models/checkpoints/${name}_last.pt ]]; then
+  if [[ -f runs/train/$name/weights/last.pt || -f models/checkpoints/${name}_last.pt ]]; then
     resume=(--resume)
   elif [[ $init == weights:* ]]; then
     resume=(--weights "${init#weights:}")

@@ -85,3 +85,18 @@ def sha256_file(path: str | os.PathLike[str]) -> str:
         for chunk in iter(lambda: f.read(1 << 16), b""):
             digest.update(chunk)
     return digest.hexdigest()
+
+
+def portable_path(path: str | os.PathLike[str], start: str | os.PathLike[str] | None = None) -> str:
+    """``path`` as written into records that others read (model cards, dataset.json):
+    relative to ``start`` (default the working directory) when inside it, ``~/...``
+    under the home folder, else relative to ``start`` - never this machine's absolute
+    path."""
+    p = Path(os.path.abspath(path))
+    base = Path(os.path.abspath(start if start is not None else os.getcwd()))
+    if p == base or base in p.parents:
+        return p.relative_to(base).as_posix() or "."
+    home = Path(os.path.expanduser("~"))
+    if home != Path("/") and home in p.parents:
+        return "~/" + p.relative_to(home).as_posix()
+    return Path(os.path.relpath(p, base)).as_posix()

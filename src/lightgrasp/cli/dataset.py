@@ -26,9 +26,9 @@ EPILOG = """\
 (default N // 6 each). Frame seeds: split and index are folded into the seed, so the
 splits never share a scene; the same seed gives the same image bytes.
 examples:
-  lightgrasp dataset --out /work/datasets/grocery --split all --num 1800 --workers 2
-  lightgrasp dataset --out /tmp/part2 --split train --num 1800 --shard 2/3
-  lightgrasp dataset merge /work/datasets/grocery /tmp/part2"""
+  lightgrasp dataset --out datasets/grocery --split all --num 1800 --workers 2
+  lightgrasp dataset --out out/part2 --split train --num 1800 --shard 2/3
+  lightgrasp dataset merge datasets/grocery out/part2"""
 
 
 def register(subparsers: Any) -> None:

@@ -25,7 +25,7 @@ models (in --models, default $LIGHTGRASP_MODELS or models/): yolo11n_grocery_det
 (detector), yolo11n_grocery_seg.onnx (class-agnostic segmenter),
 yolo11n_grocery_seg_items.onnx (one-stage). Example:
   lightgrasp detect frame.png --depth depth.npy --camera camera.json \\
-      --item tomato_soup_can --stages /tmp/stages --annotate /tmp/grasp.png
+      --item tomato_soup_can --stages out/stages --annotate out/grasp.png
 exit status: 0 found, 1 not detected / mask rejected / no grasp, 2 bad input."""
 
 BOX_COLOURS = ((0, 200, 255), (255, 128, 0), (0, 255, 0), (255, 0, 255), (0, 128, 255))

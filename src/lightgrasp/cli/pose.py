@@ -25,7 +25,7 @@ or --camera FILE.json with {"intrinsics": {"fx", "fy", "cx", "cy"}, "cam2base_po
 or integer millimetres. Example (samples/make_sample.py writes these files):
   lightgrasp pose --mask samples/shelf_can_mask.png --image samples/shelf_rgb.png \\
       --depth samples/shelf_depth.npy --camera samples/shelf_camera.json \\
-      --obstacles samples/shelf_can_obstacles.png --annotate /tmp/can.png
+      --obstacles samples/shelf_can_obstacles.png --annotate out/can.png
 exit status: 0 pose (and grasp) found, 1 no feasible grasp, 2 bad input."""
 
 

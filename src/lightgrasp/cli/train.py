@@ -4,12 +4,13 @@
                      --out models/NAME [--resume] [--fresh]
 
 Needs the ``train`` extra (ultralytics, torch, onnx, onnxslim), imported only when the
-command runs; without it the command exits with status 2. On these machines the extra
-lives in a separate venv:
+command runs; without it the command exits with status 2. To keep torch out of the
+runtime environment, the extra can live in a separate venv (VENV):
 
-    PYTHONPATH=src /work/venv-train/bin/python -m lightgrasp.cli.main train ...
+    PYTHONPATH=src VENV/bin/python -m lightgrasp.cli.main train ...
 
-Writes the run under ``--project`` (default /work/datasets/runs/NAME), copies the latest
+Writes the run under ``--project`` (default ``runs/train/NAME`` in the working
+directory), copies the latest
 ``last.pt`` to ``models/checkpoints/NAME_last.pt`` after every epoch, then exports
 ``NAME.onnx`` and writes the model card ``NAME.md`` / ``NAME.json`` with the test-split
 metrics.
@@ -34,8 +35,8 @@ run is only re-exported and re-evaluated. --weights starts a new run from a chec
 (e.g. to train longer). --threads: torch threads (1 is fastest on a shared 2-core
 machine, see docs/dataset.md).
 example:
-  nice -n 19 env PYTHONPATH=src /work/venv-train/bin/python -m lightgrasp.cli.main train \\
-      --data /work/datasets/grocery --model det --imgsz 320 --epochs 15 \\
+  nice -n 19 env PYTHONPATH=src VENV/bin/python -m lightgrasp.cli.main train \\
+      --data datasets/grocery --model det --imgsz 320 --epochs 15 \\
       --out models/yolo11n_grocery_det --resume"""
 
 
@@ -72,7 +73,11 @@ def register(subparsers: Any) -> None:
     p.add_argument("--batch", type=int, default=16)
     p.add_argument("--workers", type=int, default=0, help="data loader workers (default 0)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
-    p.add_argument("--project", default=None, help="runs folder (default /work/datasets/runs)")
+    p.add_argument(
+        "--project",
+        default=None,
+        help="runs folder (default runs/train, relative to the working directory)",
+    )
     p.add_argument("--checkpoint-dir", default=None, help="default: <out folder>/checkpoints")
     p.add_argument(
         "--export-imgsz",

@@ -30,6 +30,7 @@ from lightgrasp.data.layout import (
 )
 from lightgrasp.data.seeds import SPLITS, Shard, check_count, check_seed, check_split
 from lightgrasp.errors import InputError
+from lightgrasp.io import portable_path
 
 
 @dataclass(frozen=True)
@@ -186,7 +187,7 @@ def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, 
         {
             "seed": opts.seed,
             "classes": list(class_names),
-            "config": cfg.source,
+            "config": portable_path(cfg.source),
             "image_format": cfg.image_format,
             "size": list(opts.out_size) if opts.out_size else None,
             "requested": dict(summary.get("requested", {}), **{opts.split: opts.num}),

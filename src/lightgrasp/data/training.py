@@ -31,13 +31,18 @@ MODEL_YAMLS = {
     "seg-crops": "yolo11n-seg.yaml",
 }
 """Model kind -> Ultralytics architecture YAML (and the dataset's label set)."""
-DEFAULT_PROJECT = Path("/work/datasets/runs")
+DEFAULT_PROJECT = Path("runs") / "train"
+"""Where training runs go unless ``--project`` says otherwise (relative to the cwd)."""
 CAMERA_SIZE = (672, 376)  # ZED 2i WVGA (width, height)
 TRAIN_EXTRA_HINT = (
     "install the train extra: pip install 'lightgrasp[train]' (ultralytics, onnx, onnxslim), "
-    "or run it with the training venv: PYTHONPATH=src /work/venv-train/bin/python -m "
-    "lightgrasp.cli.main train ..."
+    "or run it with the Python of a separate training venv: PYTHONPATH=src "
+    "VENV/bin/python -m lightgrasp.cli.main train ..."
 )
+
+
+CARD_PATHS = ("weights", "data_yaml", "onnx", "started_from", "seeded_from")
+"""Record keys holding paths; the model card writes them relative."""
 
 
 class TrainExtraMissingError(LightgraspError):
@@ -504,10 +509,12 @@ def _names(data_yaml: Path) -> list[str]:
 
 
 def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[str, Any]) -> Path:
-    """``<out>.md`` (for people) and ``<out>.json`` (for programs)."""
-    from lightgrasp.io import atomic_write_text
+    """``<out>.md`` (for people) and ``<out>.json`` (for programs); paths in them are
+    relative (:func:`~lightgrasp.io.portable_path`), never this machine's."""
+    from lightgrasp.io import atomic_write_text, portable_path
 
     names = _names(Path(record["data_yaml"]))
+    config = (summary or {}).get("config")
     record = dict(
         record,
         classes=names,
@@ -516,9 +523,12 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
             "seed": summary.get("seed"),
             "frames": summary.get("frames"),
             "image_format": summary.get("image_format"),
-            "config": summary.get("config"),
+            "config": portable_path(config) if config else config,
         },
     )
+    for key in CARD_PATHS:
+        if record.get(key):
+            record[key] = portable_path(record[key])
     record["command"] = opts.command
     atomic_write_text(opts.stem.with_suffix(".json"), json.dumps(record, indent=2) + "\n")
     test = record.get("test", {})
