@@ -96,11 +96,11 @@ def test_meta_round_trip():
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"outcome": "teleported"}, "outcome must be one of"),
+        ({"outcome": "teleported"}, "outcome: expected one of .*got 'teleported'"),
         ({"success": False}, "contradicts outcome"),
-        ({"exec_time_s": float("nan")}, "exec_time_s must be finite"),
-        ({"exec_time_s": -1.0}, "exec_time_s must be finite"),
-        ({"trial": 0}, "start at 1"),
+        ({"exec_time_s": float("nan")}, "exec_time_s: must be finite"),
+        ({"exec_time_s": -1.0}, "exec_time_s: must be finite"),
+        ({"trial": 0}, "trial: value 0 is below the minimum 1"),
         ({"item": ""}, "non-empty"),
         ({"grasp": {"command": [1, 2, 3]}}, "grasp\\['command'\\]"),
         ({"extra": {"x": object()}}, "not JSON-serialisable"),
@@ -114,7 +114,7 @@ def test_record_rejects_bad_values(change, message):
 
 def test_from_dict_rejects_unknown_keys(records):
     data = records[0].to_dict() | {"colour": "red"}
-    with pytest.raises(InputError, match="unknown keys"):
+    with pytest.raises(InputError, match="colour: unknown key"):
         AttemptRecord.from_dict(data)
 
 

@@ -8,24 +8,32 @@ Definitions follow the paper (Mansakul et al. 2025, section 2.5):
 - CSR = FPS / W with FPS = 1 / mean execution time. The paper's 0.0130 is
   1 / (4.52 s x 17 W): its "frame" is the whole capture -> grasp-pose cycle.
 
-Every record and summary converts to plain JSON types (``to_dict``/``from_dict``).
+Records and metadata are frozen pydantic dataclasses (each field declared once, checked
+on construction, :class:`~lightgrasp.errors.InputError` naming the field otherwise) and
+convert to plain JSON types (``to_dict``/``from_dict``).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
+import typing
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field, fields
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from datetime import UTC, datetime
-from typing import Any
+from typing import Annotated, Any, Literal, TypeVar
 
 import numpy as np
+from pydantic import BeforeValidator, ConfigDict, Field, ValidationError
+from pydantic import dataclasses as pyd
 
 from lightgrasp import __version__
+from lightgrasp.config.loader import describe
+from lightgrasp.config.types import FieldError
 from lightgrasp.errors import InputError
 
-OUTCOMES: tuple[str, ...] = (
+Outcome = Literal[
     "delivered",
     "item_absent",
     "unreachable",
@@ -36,10 +44,12 @@ OUTCOMES: tuple[str, ...] = (
     "dropped",
     "misplaced",
     "detection_failed",
-)
+]
+OUTCOMES: tuple[str, ...] = typing.get_args(Outcome)
 
 POWER_SOURCES_MEASURED_PREFIX = "measured: "
 POWER_SOURCE_DECLARED = "declared"
+_T = TypeVar("_T")
 
 
 def now_iso() -> str:
@@ -66,32 +76,49 @@ def jsonable(value: Any) -> Any:
     raise InputError(f"value of type {type(value).__name__} is not JSON-serialisable: {value!r}")
 
 
-def _check_time(name: str, value: Any, *, optional: bool) -> float | None:
-    if value is None:
-        if optional:
-            return None
-        raise InputError(f"{name} must be a number of seconds, got None")
-    try:
-        seconds = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number of seconds, got {value!r}") from None
-    if not math.isfinite(seconds) or seconds < 0.0:
-        raise InputError(f"{name} must be finite and >= 0 s, got {value!r}")
-    return seconds
+def _scalar(v: Any) -> Any:
+    """numpy scalars -> Python ones (the strict types below then check the kind)."""
+    return v.item() if isinstance(v, np.generic) else v
 
 
-def _from_dict(cls: type, data: Mapping[str, Any]) -> dict[str, Any]:
-    """Keyword arguments for ``cls`` from ``data``; unknown keys are an error."""
-    if not isinstance(data, Mapping):
-        raise InputError(f"{cls.__name__} expects a mapping, got {type(data).__name__}")
-    names = {f.name for f in fields(cls)}
-    unknown = sorted(set(data) - names)
-    if unknown:
-        raise InputError(f"{cls.__name__}: unknown keys {unknown}")
-    return dict(data)
+def _seconds(v: Any) -> float:
+    v = _scalar(v)
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"must be a number of seconds, got {v!r}")
+    if not math.isfinite(v) or v < 0.0:
+        raise ValueError(f"must be finite and >= 0 s, got {v!r}")
+    return float(v)
 
 
-@dataclass(frozen=True, kw_only=True)
+def _json_dict(v: Any) -> dict[str, Any]:
+    if not isinstance(v, Mapping):
+        raise ValueError(f"expected a mapping, got {type(v).__name__}")
+    return typing.cast(dict[str, Any], jsonable(v))
+
+
+Int = Annotated[int, BeforeValidator(_scalar), Field(strict=True)]
+Seconds = Annotated[float, BeforeValidator(_seconds)]
+JsonDict = Annotated[dict[str, Any], BeforeValidator(_json_dict)]
+
+
+def record_model(cls: type[_T]) -> type[_T]:
+    """A frozen, keyword-only pydantic dataclass whose bad values raise InputError."""
+    model = pyd.dataclass(frozen=True, kw_only=True, config=ConfigDict(extra="forbid"))(cls)
+    init: Callable[..., None] = model.__init__  # type: ignore[misc]
+
+    @functools.wraps(init)
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        try:
+            init(self, *args, **kwargs)
+        except ValidationError as exc:
+            key, msg = describe(model, exc)
+            raise InputError(f"{model.__name__}.{key}: {msg}") from None
+
+    model.__init__ = __init__  # type: ignore[misc]
+    return model
+
+
+@record_model
 class AttemptRecord:
     """One grasp attempt of one item in one trial of one level.
 
@@ -102,73 +129,54 @@ class AttemptRecord:
     detection) used for the paper's whole-cycle CSR variant.
     """
 
-    level: int
-    trial: int
-    item: str
-    seed: int
-    success: bool
-    outcome: str
+    level: Int = Field(ge=1)
+    trial: Int = Field(ge=1)
+    item: str = Field(min_length=1, strict=True)
+    seed: Int
+    success: Annotated[bool, BeforeValidator(_scalar), Field(strict=True)]
+    outcome: Outcome
     failure_reason: str = ""
-    exec_time_s: float | None = None
-    perception_times_s: tuple[float, ...] = ()
-    motion_time_s: float = 0.0
-    wall_time_s: float = 0.0
+    exec_time_s: Seconds | None = Field(None, description="capture -> grasp pose")
+    perception_times_s: tuple[Seconds, ...] = ()
+    motion_time_s: Seconds = 0.0
+    wall_time_s: Seconds = 0.0
     strategy: str = ""
     posture: str = ""
-    grasp: dict[str, Any] = field(default_factory=dict)
+    grasp: JsonDict = Field(default_factory=dict)
     camera_side: str = "left"
     annotated_image: str | None = None
-    cycle_time_s: float | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
+    cycle_time_s: Seconds | None = None
+    extra: JsonDict = Field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for name in ("level", "trial", "seed"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | np.integer):
-                raise InputError(f"AttemptRecord.{name} must be an int, got {value!r}")
-            object.__setattr__(self, name, int(value))
-        if self.level < 1 or self.trial < 1:
-            raise InputError(f"level and trial start at 1, got {self.level}, {self.trial}")
-        if not self.item:
-            raise InputError("AttemptRecord.item must be a non-empty item name")
-        if self.outcome not in OUTCOMES:
-            raise InputError(f"outcome must be one of {OUTCOMES}, got {self.outcome!r}")
-        if bool(self.success) != (self.outcome == "delivered"):
-            raise InputError(
+        if self.success != (self.outcome == "delivered"):
+            raise FieldError(
+                "success",
                 f"success={self.success!r} contradicts outcome {self.outcome!r} "
-                "(success means delivered)"
+                "(success means delivered)",
             )
-        object.__setattr__(self, "success", bool(self.success))
-        object.__setattr__(
-            self, "exec_time_s", _check_time("exec_time_s", self.exec_time_s, optional=True)
-        )
-        object.__setattr__(
-            self, "cycle_time_s", _check_time("cycle_time_s", self.cycle_time_s, optional=True)
-        )
-        for name in ("motion_time_s", "wall_time_s"):
-            object.__setattr__(self, name, _check_time(name, getattr(self, name), optional=False))
-        times = tuple(
-            _check_time("perception_times_s[]", t, optional=False) for t in self.perception_times_s
-        )
-        object.__setattr__(self, "perception_times_s", times)
-        object.__setattr__(self, "grasp", jsonable(dict(self.grasp)))
-        object.__setattr__(self, "extra", jsonable(dict(self.extra)))
         command = self.grasp.get("command")
         if command is not None and len(command) != 6:
-            raise InputError(f"grasp['command'] must be [X, Y, Z, rx, ry, rz], got {command!r}")
+            raise FieldError(
+                "grasp", f"grasp['command'] must be [X, Y, Z, rx, ry, rz], got {command!r}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON types; ``from_dict(r.to_dict()) == r``."""
-        return jsonable(asdict(self))
+        return typing.cast(dict[str, Any], jsonable(dataclasses.asdict(self)))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> AttemptRecord:
-        kwargs = _from_dict(cls, data)
-        kwargs["perception_times_s"] = tuple(kwargs.get("perception_times_s", ()))
-        return cls(**kwargs)
+        return cls(**_mapping(cls, data))
 
 
-@dataclass(frozen=True, kw_only=True)
+def _power_source(v: Any) -> Any:
+    if v != POWER_SOURCE_DECLARED and not str(v).startswith(POWER_SOURCES_MEASURED_PREFIX):
+        raise ValueError(f"must be 'declared' or 'measured: ...', got {v!r}")
+    return v
+
+
+@record_model
 class BenchMeta:
     """What a benchmark run was: command, versions, settings, hardware and power.
 
@@ -180,47 +188,32 @@ class BenchMeta:
 
     command: str
     perception: str
-    seed: int
-    levels: tuple[int, ...]
-    trials: int
+    seed: Int
+    levels: tuple[Int, ...]
+    trials: Int = Field(ge=0)
     started: str
     finished: str | None = None
     version: str = __version__
-    hardware: dict[str, Any] = field(default_factory=dict)
-    power_watts: float | None = None
-    power_source: str = POWER_SOURCE_DECLARED
-    config_hashes: dict[str, str] = field(default_factory=dict)
-    extra: dict[str, Any] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "levels", tuple(int(v) for v in self.levels))
-        if self.trials < 0:
-            raise InputError(f"trials must be >= 0, got {self.trials}")
-        if self.power_watts is not None:
-            watts = float(self.power_watts)
-            if not math.isfinite(watts) or watts <= 0.0:
-                raise InputError(f"power_watts must be a positive number, got {watts!r}")
-            object.__setattr__(self, "power_watts", watts)
-        if self.power_source != POWER_SOURCE_DECLARED and not self.power_source.startswith(
-            POWER_SOURCES_MEASURED_PREFIX
-        ):
-            raise InputError(
-                f"power_source must be 'declared' or 'measured: ...', got {self.power_source!r}"
-            )
-        object.__setattr__(self, "hardware", jsonable(dict(self.hardware)))
-        object.__setattr__(
-            self, "config_hashes", {str(k): str(v) for k, v in self.config_hashes.items()}
-        )
-        object.__setattr__(self, "extra", jsonable(dict(self.extra)))
+    hardware: JsonDict = Field(default_factory=dict)
+    power_watts: Annotated[float, BeforeValidator(_scalar)] | None = Field(
+        None, gt=0.0, allow_inf_nan=False
+    )
+    power_source: Annotated[str, BeforeValidator(_power_source)] = POWER_SOURCE_DECLARED
+    config_hashes: dict[str, str] = Field(default_factory=dict)
+    extra: JsonDict = Field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(asdict(self))
+        return typing.cast(dict[str, Any], jsonable(dataclasses.asdict(self)))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> BenchMeta:
-        kwargs = _from_dict(cls, data)
-        kwargs["levels"] = tuple(kwargs.get("levels", ()))
-        return cls(**kwargs)
+        return cls(**_mapping(cls, data))
+
+
+def _mapping(cls: type, data: Any) -> dict[str, Any]:
+    if not isinstance(data, Mapping):
+        raise InputError(f"{cls.__name__} expects a mapping, got {type(data).__name__}")
+    return {str(k): v for k, v in data.items()}
 
 
 # ----------------------------------------------------------------------------- summaries

@@ -55,6 +55,12 @@ def validate(cls: type[_T], data: Any, *, source: str, context: Any = None) -> _
 
 def config_error(cls: type, exc: ValidationError, source: str) -> ConfigError:
     """The first error of ``exc`` as ``"source: dotted.key[i]: message"``."""
+    key, msg = describe(cls, exc)
+    return ConfigError(f"{source}: {key}: {msg}" if key else f"{source}: {msg}")
+
+
+def describe(cls: type, exc: ValidationError) -> tuple[str, str]:
+    """The first error of ``exc`` as (dotted key, message in lightgrasp's words)."""
     err = exc.errors(include_url=False)[0]
     loc = list(err["loc"])
     inner = (err.get("ctx") or {}).get("error")
@@ -65,8 +71,7 @@ def config_error(cls: type, exc: ValidationError, source: str) -> ConfigError:
         msg = f"unknown key (known: {known})" if known else "unknown key"
     else:
         msg = _message(err)
-    key = dotted(loc)
-    return ConfigError(f"{source}: {key}: {msg}" if key else f"{source}: {msg}")
+    return dotted(loc), msg
 
 
 def dotted(loc: list[Any]) -> str:
@@ -101,6 +106,7 @@ def _message(err: Any) -> str:
         "finite_number": "expected a finite number",
         "int_type": "expected an integer",
         "string_type": "expected a string",
+        "string_too_short": "expected a non-empty string",
         "bool_type": "expected true or false",
         "tuple_type": "expected a list",
         "dataclass_type": "must be a mapping",
