@@ -16,21 +16,19 @@ convert to plain JSON types (``to_dict``/``from_dict``).
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 import typing
 from collections import Counter
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal, TypeVar
 
 import numpy as np
-from pydantic import BeforeValidator, ConfigDict, Field, ValidationError
+from pydantic import BeforeValidator, ConfigDict, Field
 from pydantic import dataclasses as pyd
 
 from lightgrasp import __version__
-from lightgrasp.config.loader import describe
-from lightgrasp.config.types import FieldError
+from lightgrasp.config.types import FieldError, typed_errors
 from lightgrasp.errors import InputError
 
 Outcome = Literal[
@@ -104,18 +102,7 @@ JsonDict = Annotated[dict[str, Any], BeforeValidator(_json_dict)]
 def record_model(cls: type[_T]) -> type[_T]:
     """A frozen, keyword-only pydantic dataclass whose bad values raise InputError."""
     model = pyd.dataclass(frozen=True, kw_only=True, config=ConfigDict(extra="forbid"))(cls)
-    init: Callable[..., None] = model.__init__  # type: ignore[misc]
-
-    @functools.wraps(init)
-    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
-        try:
-            init(self, *args, **kwargs)
-        except ValidationError as exc:
-            key, msg = describe(model, exc)
-            raise InputError(f"{model.__name__}.{key}: {msg}") from None
-
-    model.__init__ = __init__  # type: ignore[misc]
-    return model
+    return typed_errors(model, InputError)
 
 
 @record_model

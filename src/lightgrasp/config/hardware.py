@@ -218,7 +218,11 @@ class ReplayConfig:
 
 
 def _robot_pose(v: Any) -> Any:
-    return None if v == "robot" else v
+    if isinstance(v, str):
+        if v != "robot":
+            raise ValueError(f"expected 'robot' or a UR pose [x, y, z, rx, ry, rz], got {v!r}")
+        return None
+    return v
 
 
 _CAM2FLANGE_SCHEMA = {

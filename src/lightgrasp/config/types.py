@@ -14,15 +14,24 @@ says what was expected.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from typing import Annotated, Any, TypeVar
 
-from pydantic import AfterValidator, BeforeValidator, ConfigDict, Field, Strict, WithJsonSchema
+from pydantic import (
+    AfterValidator,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    Strict,
+    ValidationError,
+    WithJsonSchema,
+)
 from pydantic import dataclasses as pyd
 from pydantic_core import core_schema
 
-from lightgrasp.errors import InputError
+from lightgrasp.errors import ConfigError, InputError
 
 Num = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 Int = Annotated[int, Strict()]
@@ -35,8 +44,28 @@ _T = TypeVar("_T")
 
 
 def config_model(cls: type[_T]) -> type[_T]:
-    """A frozen, keyword-only pydantic dataclass that rejects unknown keys."""
-    return pyd.dataclass(frozen=True, kw_only=True, config=CONFIG)(cls)
+    """A frozen, keyword-only pydantic dataclass that rejects unknown keys; built in
+    code (``Model(...)``, ``dataclasses.replace``) a bad value raises ConfigError."""
+    return typed_errors(pyd.dataclass(frozen=True, kw_only=True, config=CONFIG)(cls), ConfigError)
+
+
+def typed_errors(model: type[_T], error: type[Exception]) -> type[_T]:
+    """Make ``model(...)`` raise ``error("Model.key: message")`` instead of pydantic's
+    ValidationError (validation from YAML goes through :func:`loader.validate`)."""
+    init: Callable[..., None] = model.__init__  # type: ignore[misc]
+
+    @functools.wraps(init)
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        try:
+            init(self, *args, **kwargs)
+        except ValidationError as exc:
+            from lightgrasp.config.loader import describe
+
+            key, msg = describe(model, exc)
+            raise error(f"{model.__name__}.{key}: {msg}") from None
+
+    model.__init__ = __init__  # type: ignore[misc]
+    return model
 
 
 class FieldError(ValueError):
