@@ -99,10 +99,11 @@ Seconds = Annotated[float, BeforeValidator(_seconds)]
 JsonDict = Annotated[dict[str, Any], BeforeValidator(_json_dict)]
 
 
+@typing.dataclass_transform(kw_only_default=True, frozen_default=True)
 def record_model(cls: type[_T]) -> type[_T]:
     """A frozen, keyword-only pydantic dataclass whose bad values raise InputError."""
     model = pyd.dataclass(frozen=True, kw_only=True, config=ConfigDict(extra="forbid"))(cls)
-    return typed_errors(model, InputError)
+    return typing.cast(type[_T], typed_errors(model, InputError))
 
 
 @record_model

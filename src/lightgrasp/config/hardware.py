@@ -122,7 +122,7 @@ class RobotiqConfig:
     speed_range_mm_s: Annotated[Pair, Items(0.0, 1000.0)] = Field(
         (20.0, 150.0), description="SPE 0 .. SPE 255"
     )
-    calibration: RobotiqCalibration = Field(default_factory=RobotiqCalibration)
+    calibration: RobotiqCalibration = RobotiqCalibration()
 
     def __post_init__(self) -> None:
         lo, hi = self.speed_range_mm_s
@@ -147,7 +147,7 @@ class MiRMissionConfig:
     """The MiR mission that drives to a coordinate: its GUID and parameter ids."""
 
     guid: Str
-    parameters: MissionParams = Field(default_factory=MissionParams)
+    parameters: MissionParams = MissionParams()
     priority: Int = Field(0, ge=0, le=1000)
 
     @property
@@ -244,9 +244,9 @@ class CameraDeviceConfig:
         WithJsonSchema(_CAM2FLANGE_SCHEMA),
     ] = None
     timeout_s: Num = Field(2.0, ge=0.01, le=60.0)
-    zed: ZedConfig = Field(default_factory=ZedConfig)
-    realsense: RealSenseConfig = Field(default_factory=RealSenseConfig)
-    replay: ReplayConfig = Field(default_factory=ReplayConfig)
+    zed: ZedConfig = ZedConfig()
+    realsense: RealSenseConfig = RealSenseConfig()
+    replay: ReplayConfig = ReplayConfig()
 
     def __post_init__(self) -> None:
         if self.type == "replay" and not self.replay.folder:
@@ -292,8 +292,8 @@ class HardwareConfig:
     gripper: RobotiqConfig
     base: MiRConfig
     camera: CameraDeviceConfig
-    perception: PerceptionSourceConfig = Field(default_factory=PerceptionSourceConfig)
-    dry_run: DryRunConfig = Field(default_factory=DryRunConfig)
+    perception: PerceptionSourceConfig = PerceptionSourceConfig()
+    dry_run: DryRunConfig = DryRunConfig()
 
     @property
     def dry_run_replay(self) -> str:

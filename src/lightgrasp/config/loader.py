@@ -8,7 +8,6 @@ errors into one :class:`~lightgrasp.errors.ConfigError` line such as
 
 from __future__ import annotations
 
-import functools
 import types
 import typing
 from pathlib import Path
@@ -39,10 +38,14 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     return data
 
 
-@functools.cache
+_ADAPTERS: dict[Any, TypeAdapter[Any]] = {}
+
+
 def adapter(cls: type[_T]) -> TypeAdapter[_T]:
     """The (cached) pydantic validator of a config model."""
-    return TypeAdapter(cls)
+    if cls not in _ADAPTERS:
+        _ADAPTERS[cls] = TypeAdapter(cls)
+    return _ADAPTERS[cls]
 
 
 def validate(cls: type[_T], data: Any, *, source: str, context: Any = None) -> _T:

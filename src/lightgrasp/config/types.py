@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import typing
 from collections.abc import Callable
 from typing import Annotated, Any, TypeVar
 
@@ -43,13 +44,15 @@ CONFIG = ConfigDict(extra="forbid", validate_by_name=True, validate_by_alias=Tru
 _T = TypeVar("_T")
 
 
+@typing.dataclass_transform(kw_only_default=True, frozen_default=True)
 def config_model(cls: type[_T]) -> type[_T]:
     """A frozen, keyword-only pydantic dataclass that rejects unknown keys; built in
     code (``Model(...)``, ``dataclasses.replace``) a bad value raises ConfigError."""
-    return typed_errors(pyd.dataclass(frozen=True, kw_only=True, config=CONFIG)(cls), ConfigError)
+    model = pyd.dataclass(frozen=True, kw_only=True, config=CONFIG)(cls)
+    return typing.cast(type[_T], typed_errors(model, ConfigError))
 
 
-def typed_errors(model: type[_T], error: type[Exception]) -> type[_T]:
+def typed_errors(model: Any, error: type[Exception]) -> Any:
     """Make ``model(...)`` raise ``error("Model.key: message")`` instead of pydantic's
     ValidationError (validation from YAML goes through :func:`loader.validate`)."""
     init: Callable[..., None] = model.__init__  # type: ignore[misc]
@@ -64,7 +67,7 @@ def typed_errors(model: type[_T], error: type[Exception]) -> type[_T]:
             key, msg = describe(model, exc)
             raise error(f"{model.__name__}.{key}: {msg}") from None
 
-    model.__init__ = __init__  # type: ignore[misc]
+    model.__init__ = __init__
     return model
 
 
@@ -94,7 +97,9 @@ class Items:
         while node["type"] != "tuple":
             node = node["schema"]
         bounds = {k: v for k, v in (("ge", self.ge), ("le", self.le)) if v is not None}
-        node["items_schema"] = [dict(s, **bounds) for s in node["items_schema"]]
+        node["items_schema"] = [
+            dict(s, **bounds) if s["type"] in ("float", "int") else s for s in node["items_schema"]
+        ]
         if "variadic_item_index" in node:
             return schema
         return core_schema.no_info_before_validator_function(

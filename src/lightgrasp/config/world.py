@@ -185,7 +185,7 @@ class WorldConfig:
     shelf: ShelfConfig
     table: TableConfig
     robot: RobotPlacementConfig
-    sim: SimParamsConfig = Field(default_factory=SimParamsConfig)
+    sim: SimParamsConfig = SimParamsConfig()
 
     def __post_init__(self) -> None:
         gap = self.shelf.front_x - (self.table.center_x + self.table.size_x / 2)
