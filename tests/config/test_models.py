@@ -92,3 +92,17 @@ def test_models_built_in_code_validate_and_stay_frozen() -> None:
     assert dataclasses.replace(gripper, timeout_s=0.3).timeout_s == 0.3
     with pytest.raises(ConfigError, match=r"RobotiqConfig\.unknown: unknown key"):
         type(gripper)(**dataclasses.asdict(gripper), unknown=1)
+
+
+def test_item_keys_and_names_in_errors() -> None:
+    from lightgrasp.config.items import default_items_path, item_catalogue_from_dict
+
+    data = copy.deepcopy(load_yaml(default_items_path()))
+    data["items"]["soap"]["colour"] = "red"
+    with pytest.raises(ConfigError, match=r"items\.soap\.colour: unknown key") as exc:
+        item_catalogue_from_dict(data)
+    assert "'color'" in str(exc.value) and "'name'" not in str(exc.value)  # internal field
+    data = copy.deepcopy(load_yaml(default_items_path()))
+    data["items"]["bad-name"] = data["items"]["soap"]
+    with pytest.raises(ConfigError, match=r"items\.bad-name: item names must be identifiers"):
+        item_catalogue_from_dict(data)

@@ -15,6 +15,7 @@ from typing import Any, TypeVar
 
 import yaml
 from pydantic import TypeAdapter, ValidationError
+from pydantic.json_schema import SkipJsonSchema
 
 from lightgrasp.config.types import FieldError
 from lightgrasp.errors import ConfigError
@@ -81,6 +82,8 @@ def dotted(loc: list[Any]) -> str:
     """``["arm", "dh", "a", 5]`` -> ``"arm.dh.a[5]"``."""
     out = ""
     for part in loc:
+        if part == "[key]":  # a bad mapping key: the key itself is the last part
+            continue
         if isinstance(part, int):
             out += f"[{part}]"
         elif out:
@@ -147,7 +150,11 @@ def _known_keys(cls: Any, loc: list[Any]) -> list[str]:
             node = args[-1] if args else None
     node = _unwrap(node)
     fields = getattr(node, "__pydantic_fields__", None) or {}
-    return sorted(f.validation_alias or n for n, f in fields.items() if f.init is not False)
+    return sorted(
+        f.validation_alias or n
+        for n, f in fields.items()
+        if f.init is not False and not any(isinstance(m, SkipJsonSchema) for m in f.metadata)
+    )
 
 
 def _unwrap(t: Any) -> Any:
