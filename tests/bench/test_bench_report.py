@@ -15,6 +15,7 @@ from lightgrasp.bench.records import (
     BenchMeta,
     csr,
     summarize,
+    wilson_interval,
 )
 from lightgrasp.bench.report import (
     SCHEMA,
@@ -182,19 +183,75 @@ def test_markdown_row_like_the_paper(records):
         "| Energy consumption (W) | CSR |"
     ) in text
     assert (
-        "| toothpaste | 130 | 4.24, 4.45, 5.55, -, 4.78 | 4.755 | 80% (4/5) | 17 | 0.0124 |" in text
+        "| toothpaste | 130 | 4.24, 4.45, 5.55, -, 4.78 | 4.755 | 80% (4/5; 95% CI 38-96%) "
+        "| 17 | 0.0124 |" in text
     )
     assert (
-        "| glass | 17 | 4.75, 4.36, 4.60, 4.38, 4.58 | 4.534 | 100% (5/5) | 17 | 0.0130 |" in text
+        "| glass | 17 | 4.75, 4.36, 4.60, 4.38, 4.58 | 4.534 | 100% (5/5; 95% CI 57-100%) "
+        "| 17 | 0.0130 |" in text
     )
     assert "## Level 2" in text and "## Hardware" in text and "test CPU" in text
     assert "no detection above conf 0.7" in text
 
 
 def test_format_success():
-    assert format_success(5, 5) == "100% (5/5)"
-    assert format_success(24, 25) == "96% (24/25)"
+    assert format_success(5, 5) == "100% (5/5; 95% CI 57-100%)"
+    assert format_success(24, 25) == "96% (24/25; 95% CI 80-99%)"
+    assert format_success(24, 25, interval=False) == "96% (24/25)"
     assert format_success(0, 0) == "-"
+
+
+def _score_bound(k: int, n: int, upper: bool) -> float:
+    """Independent reference: the Wilson bound solves |k/n - p| = z sqrt(p (1 - p) / n)."""
+    from scipy.optimize import brentq
+    from scipy.stats import norm
+
+    z, p_hat = norm.ppf(0.975), k / n
+
+    def f(p):
+        return (p_hat - p) ** 2 - z * z * p * (1 - p) / n
+
+    inside = min(max(p_hat, 1e-12), 1.0 - 1e-12)  # f < 0 strictly between the bounds
+    if upper:
+        return 1.0 if k == n else brentq(f, inside, 1.0)
+    return 0.0 if k == 0 else brentq(f, 0.0, inside)
+
+
+@pytest.mark.parametrize(("k", "n"), [(24, 25), (5, 5), (0, 5), (4, 5), (50, 100), (1, 1)])
+def test_wilson_interval_matches_the_score_equation(k, n):
+    lo, hi = wilson_interval(k, n)
+    assert lo == pytest.approx(_score_bound(k, n, False), abs=1e-9)
+    assert hi == pytest.approx(_score_bound(k, n, True), abs=1e-9)
+
+
+def test_wilson_interval_of_the_papers_level_2():
+    lo, hi = wilson_interval(24, 25)  # the issue: 96 % has an interval of about 80-99 %
+    assert round(lo, 3) == 0.805 and round(hi, 3) == 0.993
+
+
+def test_wilson_interval_is_symmetric_and_covers_the_rate():
+    for n in range(1, 40):
+        for k in range(n + 1):
+            lo, hi = wilson_interval(k, n)
+            assert 0.0 <= lo <= k / n <= hi <= 1.0
+            mlo, mhi = wilson_interval(n - k, n)
+            assert lo == pytest.approx(1.0 - mhi) and hi == pytest.approx(1.0 - mlo)
+
+
+@pytest.mark.parametrize(("k", "n"), [(3, 2), (-1, 4), (1, -1), (True, 2)])
+def test_wilson_interval_rejects_bad_counts(k, n):
+    with pytest.raises(InputError):
+        wilson_interval(k, n)
+
+
+def test_every_summary_carries_its_interval(records):
+    summary = summarize(records, make_meta())
+    level = summary["levels"]["2"]
+    for item in level["items"].values():
+        lo, hi = item["success_ci95"]
+        assert lo <= item["success_rate"] <= hi
+    assert summary["summary"]["success_ci95_per_level"]["2"] == level["summary"]["success_ci95"]
+    assert wilson_interval(0, 0) is None
 
 
 def test_write_and_load_results(tmp_path: Path, records):

@@ -233,6 +233,33 @@ def csr(time_s: float | None, watts: float | None) -> float | None:
     return 1.0 / (time_s * watts)
 
 
+Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile: a two-sided 95 % interval
+
+
+def wilson_interval(successes: int, attempts: int, z: float = Z95) -> tuple[float, float] | None:
+    """Wilson score interval of a success rate (95 % by default); None without attempts.
+
+    Unlike the normal approximation it stays inside [0, 1] and is not empty at 0/n or
+    n/n: 24/25 -> (0.805, 0.993), 5/5 -> (0.566, 1.0).
+    """
+    if isinstance(attempts, bool) or isinstance(successes, bool):
+        raise InputError("successes and attempts must be integers, not booleans")
+    n, k = int(attempts), int(successes)
+    if n < 0 or not 0 <= k <= n:
+        raise InputError(f"need 0 <= successes <= attempts, got {k}/{n}")
+    if not (math.isfinite(z) and z > 0):
+        raise InputError(f"z must be a positive number, got {z!r}")
+    if n == 0:
+        return None
+    p = k / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n)) / denom
+    low = 0.0 if k == 0 else max(0.0, centre - half)  # exact ends, no rounding residue
+    high = 1.0 if k == n else min(1.0, centre + half)
+    return (low, high)
+
+
 def time_stats(times: Sequence[float]) -> dict[str, Any]:
     """n, mean, median, p90 (linear interpolation), min, max; None values when empty."""
     if len(times) == 0:
@@ -276,6 +303,7 @@ def summarize_records(records: Sequence[AttemptRecord], watts: float | None) -> 
         "attempts": attempts,
         "successes": successes,
         "success_rate": successes / attempts if attempts else None,
+        "success_ci95": _ci_list(successes, attempts),
         "exec_time_s": exec_stats,
         "fps": fps(exec_stats),
         "power_w": watts,
@@ -290,6 +318,11 @@ def summarize_records(records: Sequence[AttemptRecord], watts: float | None) -> 
         "outcomes": dict(sorted(outcomes.items())),
         "failure_reasons": dict(reasons.most_common()),
     }
+
+
+def _ci_list(successes: int, attempts: int) -> list[float] | None:
+    ci = wilson_interval(successes, attempts)
+    return None if ci is None else [ci[0], ci[1]]
 
 
 def group_records(
@@ -310,7 +343,8 @@ def summarize(records: Iterable[AttemptRecord], meta: BenchMeta) -> dict[str, An
     """Summaries per level and per item, plus the overall figures.
 
     Returns ``{"levels": {"1": {"items": {name: summary}, "summary": summary}},
-    "summary": {"success_rate_per_level": {"1": rate}, "overall": summary}}`` where each
+    "summary": {"success_rate_per_level": {"1": rate}, "success_ci95_per_level": {"1":
+    [low, high]}, "overall": summary}}`` where each
     summary is :func:`summarize_records`' dict (power from ``meta.power_watts``).
     """
     records = list(records)
@@ -327,6 +361,9 @@ def summarize(records: Iterable[AttemptRecord], meta: BenchMeta) -> dict[str, An
         "summary": {
             "success_rate_per_level": {
                 key: value["summary"]["success_rate"] for key, value in levels.items()
+            },
+            "success_ci95_per_level": {
+                key: value["summary"]["success_ci95"] for key, value in levels.items()
             },
             "overall": summarize_records(records, watts),
         },

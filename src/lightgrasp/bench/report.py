@@ -15,7 +15,13 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from lightgrasp.bench.records import AttemptRecord, BenchMeta, group_records, summarize
+from lightgrasp.bench.records import (
+    AttemptRecord,
+    BenchMeta,
+    group_records,
+    summarize,
+    wilson_interval,
+)
 from lightgrasp.errors import InputError
 from lightgrasp.io import atomic_write_bytes, atomic_write_text
 
@@ -129,11 +135,23 @@ def _plain(value: float | None) -> str:
     return "-" if value is None else f"{value:g}"
 
 
-def format_success(successes: int, attempts: int) -> str:
-    """The paper's form: ``100% (5/5)``, ``80% (4/5)``; '-' without attempts."""
+def format_success(successes: int, attempts: int, *, interval: bool = True) -> str:
+    """The paper's form with the Wilson 95 % interval: ``96% (24/25; 95% CI 80-99%)``;
+    without ``interval`` the paper's ``96% (24/25)``; '-' without attempts."""
     if attempts == 0:
         return "-"
-    return f"{round(100 * successes / attempts)}% ({successes}/{attempts})"
+    text = f"{round(100 * successes / attempts)}% ({successes}/{attempts}"
+    ci = wilson_interval(successes, attempts) if interval else None
+    if ci is None:
+        return text + ")"
+    return text + f"; 95% CI {format_interval(ci)})"
+
+
+def format_interval(ci: Sequence[float] | None) -> str:
+    """``[0.805, 0.993]`` -> ``80-99%`` (whole percent); '-' for None."""
+    if ci is None:
+        return "-"
+    return f"{round(100 * ci[0])}-{round(100 * ci[1])}%"
 
 
 def item_row(
@@ -298,13 +316,15 @@ def results_png(records: Iterable[AttemptRecord], meta: BenchMeta) -> bytes | No
     records = list(records)
     summary = summarize(records, meta)
     grouped = group_records(records, meta.levels)
-    labels, rates, counts, colours, times, p90s = [], [], [], [], [], []
+    labels, rates, counts, colours, times, p90s, errs = [], [], [], [], [], [], []
     palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
     for index, (level, items) in enumerate(grouped.items()):
         for name, attempts in items.items():
             item_summary = summary["levels"][str(level)]["items"][name]
             labels.append(f"L{level} {name}")
             rates.append(100.0 * (item_summary["success_rate"] or 0.0))
+            low, high = item_summary["success_ci95"] or (0.0, 0.0)
+            errs.append((rates[-1] - 100.0 * low, 100.0 * high - rates[-1]))
             counts.append(f"{item_summary['successes']}/{item_summary['attempts']}")
             colours.append(palette[index % len(palette)])
             times.append([r.exec_time_s for r in attempts if r.exec_time_s is not None])
@@ -314,10 +334,11 @@ def results_png(records: Iterable[AttemptRecord], meta: BenchMeta) -> bytes | No
     FigureCanvasAgg(fig)
     ax_rate, ax_time = fig.subplots(2, 1, sharex=True)
     positions = list(range(1, len(labels) + 1))
-    bars = ax_rate.bar(positions, rates, width=0.6, color=colours)
-    ax_rate.bar_label(bars, counts, padding=2)
+    yerr = [[e[0] for e in errs], [e[1] for e in errs]] if errs else None
+    bars = ax_rate.bar(positions, rates, width=0.6, color=colours, yerr=yerr, capsize=3)
+    ax_rate.bar_label(bars, counts, padding=2, label_type="center")
     ax_rate.set_ylim(0, 112)
-    ax_rate.set_ylabel("success rate (%)")
+    ax_rate.set_ylabel("success rate (%, Wilson 95% CI)")
     ax_rate.set_title(f"lightgrasp benchmark ({meta.perception}, seed {meta.seed})")
     boxed = [(p, t) for p, t in zip(positions, times, strict=True) if t]
     if boxed:

@@ -165,6 +165,8 @@ def _print_summary(data: dict, out: Path) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from lightgrasp.bench.report import format_success
+
     table = Table(title="lightgrasp benchmark")
     for col in ("level", "item", "success", "mean exec time (ms)", "failures"):
         table.add_column(col)
@@ -176,12 +178,13 @@ def _print_summary(data: dict, out: Path) -> None:
             table.add_row(
                 str(lv),
                 name,
-                f"{s.get('successes', 0)}/{s.get('attempts', 0)}",
+                format_success(s.get("successes", 0), s.get("attempts", 0)),
                 "-" if t is None else f"{t * 1000:.1f}",
                 fails,
             )
         ls = level.get("summary", {})
-        table.add_row(str(lv), "[b]all[/b]", f"{ls.get('success_rate', 0) * 100:.0f} %", "", "")
+        rate = format_success(ls.get("successes", 0), ls.get("attempts", 0))
+        table.add_row(str(lv), "[b]all[/b]", rate, "", "")
     Console().print(table)
     print(f"results written to {out}/results.json, results.md, results.csv")
 
