@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from lightgrasp.cli.executor_args import add_executor_args, executor_from_args
+from lightgrasp.cli.sweep import register_sweep
 from lightgrasp.errors import InputError
 
 
@@ -79,7 +81,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_executor_args(p)
     p.set_defaults(func=run)
+    register_sweep(p)
 
 
 def parse_levels(text: str) -> tuple[int, ...]:
@@ -149,6 +153,7 @@ def run(args: argparse.Namespace) -> int:
         pipeline=args.pipeline,
         models_dir=args.models,
         save_frames=args.save_frames,
+        executor=executor_from_args(args),
     )
     data = run_benchmark(
         opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue
