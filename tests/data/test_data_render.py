@@ -154,3 +154,17 @@ def test_shard_renders_only_its_slice(tmp_path) -> None:
     stats = generate(opts, show_progress=False)
     assert stats["frames_rendered"] == 1
     assert sorted(p.name for p in (tmp_path / "meta" / "test").iterdir()) == ["test_0000002.json"]
+
+
+def test_local_workers_render_the_serial_frames(tiny, tmp_path) -> None:
+    """--workers 2 goes through the bench executor; the files are the serial run's."""
+    stats = generate(
+        GenerateOptions(out=tmp_path, split="train", num=2, seed=SEED, workers=2),
+        show_progress=False,
+    )
+    assert stats["frames_rendered"] == 2 and stats["executor"] == "2 local workers"
+    for sub in ("images/train", "det/labels/train", "seg/labels/train", "instances/train"):
+        mine = sorted(p.name for p in (tmp_path / sub).iterdir() if p.is_file())
+        assert mine == sorted(p.name for p in (tiny / sub).iterdir() if p.is_file()), sub
+        for name in mine:
+            assert (tmp_path / sub / name).read_bytes() == (tiny / sub / name).read_bytes()

@@ -1,7 +1,8 @@
 """``lightgrasp dataset``: render a labelled training set from the simulator.
 
     lightgrasp dataset --out DIR --split train|val|test|all --num N --seed S
-                       [--workers K] [--shard k/n] [--imgsz WxH] [--config YAML]
+                       [--workers K | --ray [ADDRESS]] [--shard k/n] [--imgsz WxH]
+                       [--config YAML]
     lightgrasp dataset merge DIR SRC [SRC ...]
     lightgrasp dataset crops DIR [--per-frame 2] [--size 256x256]
 
@@ -19,6 +20,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from lightgrasp.cli.executor_args import add_executor_args, executor_from_args
 from lightgrasp.errors import InputError
 
 EPILOG = """\
@@ -58,6 +60,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--world-config", default=None, help="world YAML")
     p.add_argument("--task-config", default=None, help="task YAML")
     p.add_argument("--items-config", default=None, help="item catalogue YAML")
+    add_executor_args(p, workers=False)
     p.set_defaults(func=run)
     sub = p.add_subparsers(dest="dataset_command", metavar="SUBCOMMAND")
     m = sub.add_parser(
@@ -127,6 +130,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None or args.split is None:
         raise InputError("--out and --split are required (or use: lightgrasp dataset merge)")
     sizes = _split_sizes(args)
+    executor = executor_from_args(args)
     shard = parse_shard(args.shard)
     out_size = parse_size(args.imgsz)
     out = Path(args.out)
@@ -147,6 +151,7 @@ def run(args: argparse.Namespace) -> int:
             task_config=args.task_config,
             items_config=args.items_config,
             save_depth=args.save_depth,
+            executor=executor,
         )
         for split, num in sizes
     ]

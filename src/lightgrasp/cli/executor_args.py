@@ -9,14 +9,16 @@ from lightgrasp.errors import InputError
 RAY_LOCAL = "local"
 
 
-def add_executor_args(p: argparse.ArgumentParser) -> None:
-    """``--workers N``, ``--ray [ADDRESS]`` and ``--retries K`` (see docs/scale.md)."""
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=1,
-        help="local worker processes, one MuJoCo world each (default 1: serial)",
-    )
+def add_executor_args(p: argparse.ArgumentParser, *, workers: bool = True) -> None:
+    """``--workers N`` (unless the parser has its own), ``--ray [ADDRESS]`` and
+    ``--retries K`` (see docs/scale.md)."""
+    if workers:
+        p.add_argument(
+            "--workers",
+            type=int,
+            default=1,
+            help="local worker processes, one MuJoCo world each (default 1: serial)",
+        )
     p.add_argument(
         "--ray",
         nargs="?",

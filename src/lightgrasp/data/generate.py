@@ -2,21 +2,23 @@
 
 Frames whose meta file exists are skipped, so an interrupted run continues where it
 stopped, and shards rendered elsewhere can be copied in (see
-:mod:`lightgrasp.data.layout`). ``workers > 1`` starts that many processes (``spawn``),
-each with its own :class:`~lightgrasp.data.render.FrameRenderer`; the frames do not
-depend on which process renders them.
+:mod:`lightgrasp.data.layout`). Each frame is a job of :mod:`lightgrasp.bench.executor`:
+``workers > 1`` starts that many processes (``spawn``), an ``executor`` with Ray sends
+the frames to a Ray cluster; every process has its own
+:class:`~lightgrasp.data.render.FrameRenderer` and the driver writes the frames as they
+come back. The frames do not depend on which process renders them.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lightgrasp.data.config import DatasetConfig, load_dataset_config
+from lightgrasp.bench.executor import ExecutorSpec, Job, run_jobs, worker_cached
+from lightgrasp.data.config import load_dataset_config
 from lightgrasp.data.layout import (
     TASKS,
     count_frames,
@@ -47,6 +49,10 @@ class GenerateOptions:
     task_config: str | None = None
     items_config: str | None = None
     save_depth: bool = False
+    executor: ExecutorSpec | None = None  # default: ``workers`` local processes
+
+    def executor_spec(self) -> ExecutorSpec:
+        return self.executor or ExecutorSpec(workers=self.workers)
 
     def __post_init__(self) -> None:
         check_split(self.split)
@@ -77,22 +83,30 @@ def parse_size(text: str | None) -> tuple[int, int] | None:
         raise InputError(f"--imgsz must be WIDTHxHEIGHT (e.g. 672x376), got {text!r}") from None
 
 
-# ---------------------------------------------------------------------- per process
-_RENDERER: Any = None
-_CTX: dict[str, Any] = {}
+# ---------------------------------------------------------------------- jobs
+def _renderer_key(opts: GenerateOptions) -> tuple[Any, ...]:
+    """What a renderer depends on (not the split, count, workers or shard)."""
+    return (
+        "frame-renderer",
+        opts.config_path,
+        opts.robot_config,
+        opts.world_config,
+        opts.task_config,
+        opts.items_config,
+        opts.out_size,
+        opts.save_depth,
+    )
 
 
-def _init_worker(opts: GenerateOptions) -> None:
-    global _RENDERER
+def _make_renderer(opts: GenerateOptions) -> Any:
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.config.robot import load_robot_config
     from lightgrasp.config.task import load_task_config
     from lightgrasp.config.world import load_world_config
     from lightgrasp.data.render import FrameRenderer
 
-    cfg = load_dataset_config(opts.config_path)
-    _RENDERER = FrameRenderer(
-        cfg,
+    return FrameRenderer(
+        load_dataset_config(opts.config_path),
         robot_cfg=load_robot_config(opts.robot_config),
         world_cfg=load_world_config(opts.world_config),
         task_cfg=load_task_config(opts.task_config),
@@ -100,41 +114,29 @@ def _init_worker(opts: GenerateOptions) -> None:
         out_size=opts.out_size,
         with_depth=opts.save_depth,
     )
-    _CTX["opts"] = opts
-    _CTX["cfg"] = cfg
 
 
-def _render_one(index: int) -> tuple[int, int, float]:
-    """Render and write one frame; returns (index, labels, seconds)."""
-    opts: GenerateOptions = _CTX["opts"]
-    cfg: DatasetConfig = _CTX["cfg"]
+def render_frame(job: tuple[GenerateOptions, int]) -> tuple[Any, float]:
+    """The job of one frame: render it with this process's renderer; returns the sample
+    (written by the driver, so Ray nodes need no shared disk) and the seconds taken."""
+    opts, index = job
+    renderer = worker_cached(_renderer_key(opts), lambda: _make_renderer(opts), _close)
     t0 = time.perf_counter()
-    sample = _RENDERER.render(opts.split, index, opts.seed)
-    write_frame(opts.out, sample, fmt=cfg.image_format, quality=cfg.jpeg_quality)
-    return index, len(sample.labels), time.perf_counter() - t0
+    sample = renderer.render(opts.split, index, opts.seed)
+    return sample, time.perf_counter() - t0
 
 
-def _close_worker() -> None:
-    global _RENDERER
-    if _RENDERER is not None:
-        _RENDERER.close()
-        _RENDERER = None
+def _close(renderer: Any) -> None:
+    renderer.close()
 
 
 def _results(opts: GenerateOptions, todo: list[int]) -> Iterator[tuple[int, int, float]]:
-    if not todo:
-        return
-    if opts.workers == 1 or len(todo) == 1:
-        _init_worker(opts)
-        try:
-            for i in todo:
-                yield _render_one(i)
-        finally:
-            _close_worker()
-        return
-    ctx = mp.get_context("spawn")
-    with ctx.Pool(min(opts.workers, len(todo)), initializer=_init_worker, initargs=(opts,)) as pool:
-        yield from pool.imap_unordered(_render_one, todo, chunksize=4)
+    """Render ``todo`` on ``opts``' executor; write each frame as it comes back."""
+    cfg = load_dataset_config(opts.config_path)
+    jobs = [Job(key=(i,), fn=render_frame, arg=(opts, i)) for i in todo]
+    for job, (sample, dt) in run_jobs(jobs, opts.executor_spec()):
+        write_frame(opts.out, sample, fmt=cfg.image_format, quality=cfg.jpeg_quality)
+        yield job.key[0], len(sample.labels), dt
 
 
 # ---------------------------------------------------------------------- driver
@@ -177,6 +179,7 @@ def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, 
         "labels": labels,
         "wall_s": round(wall, 2),
         "workers": opts.workers,
+        "executor": opts.executor_spec().describe(),
         "s_per_frame_wall": round(wall / len(todo), 4) if todo else None,
         "s_per_frame_process": round(sum(per_frame) / len(per_frame), 4) if per_frame else None,
     }
