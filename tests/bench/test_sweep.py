@@ -156,6 +156,7 @@ def test_unknown_grid_yaml_key(tmp_path) -> None:
         ["bench", "sweep", "--workers", "2", "--ray"],
         ["bench", "sweep", "--catalogues", "no/such.yaml"],
         ["bench", "--workers", "0", "--perception", "oracle"],
+        ["bench", "--faults", "all", "--workers", "2"],
     ],
 )
 def test_cli_bad_input_exits_2(argv, tmp_path, capsys) -> None:

@@ -123,7 +123,10 @@ def run(args: argparse.Namespace) -> int:
             catalogue.get(name)  # unknown names -> InputError
         if len(levels) != 1:
             raise InputError("--items needs exactly one --level")
+    executor = executor_from_args(args)
     if args.faults is not None:
+        if executor.ray or executor.workers != 1:
+            raise InputError("--faults runs serially: drop --workers / --ray")
         return _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue)
     if args.perception is None:
         args.perception = "model"
@@ -153,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
         pipeline=args.pipeline,
         models_dir=args.models,
         save_frames=args.save_frames,
-        executor=executor_from_args(args),
+        executor=executor,
     )
     data = run_benchmark(
         opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue
