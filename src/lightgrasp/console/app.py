@@ -81,6 +81,7 @@ def list_runs(runs_dir: Path) -> list[dict[str, Any]]:
                         "attempts": s["attempts"],
                         "successes": s["successes"],
                         "success_rate": s["success_rate"],
+                        "success_ci95": s.get("success_ci95"),  # Wilson 95 %
                         "exec_ms_mean": _ms(s["exec_time_s"]["mean"]),
                         "exec_ms_p90": _ms(s["exec_time_s"]["p90"]),
                         "items": rows,

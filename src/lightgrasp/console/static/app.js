@@ -135,7 +135,7 @@ async function loadResults() {
     if (!runs.length) { $("results").innerHTML = '<p class="muted">no runs/*/results.json yet</p>'; return; }
     $("results").innerHTML = runs.map((r) => {
       const rows = r.levels.map((l) =>
-        `<tr><td>Level ${l.level}</td><td class="num">${l.successes}/${l.attempts}</td><td class="num">${fmt(100 * l.success_rate, 0)} %</td>` +
+        `<tr><td>Level ${l.level}</td><td class="num">${l.successes}/${l.attempts}</td><td class="num">${fmt(100 * l.success_rate, 0)} %${l.success_ci95 ? ` (95% CI ${fmt(100 * l.success_ci95[0], 0)}-${fmt(100 * l.success_ci95[1], 0)} %)` : ""}</td>` +
         `<td class="num">${fmt(l.exec_ms_mean)}</td><td class="num">${fmt(l.exec_ms_p90)}</td></tr>` +
         l.items.map((i) => `<tr class="muted"><td>&nbsp;&nbsp;${esc(i.item)}</td><td class="num">${i.successes}/${i.attempts}</td><td></td><td class="num">${fmt(i.exec_ms)}</td><td></td></tr>`).join("")).join("");
       const plot = r.has_plot ? `<img src="/api/results/${encodeURIComponent(r.run)}/results.png${token ? "?" + tq : ""}" alt="results plot of ${esc(r.run)}">` : "";
