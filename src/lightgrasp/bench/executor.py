@@ -187,11 +187,16 @@ def _run_local(jobs: Sequence[Job], spec: ExecutorSpec) -> Iterator[tuple[Job, A
     remaining = len(jobs)
     try:
         while remaining:
-            for w in workers:
+            for i, w in enumerate(workers):
                 if w.index is None and queue:
-                    w.index = queue.popleft()
-                    job = jobs[w.index]
-                    w.conn.send((w.index, job.fn, job.arg))
+                    index = queue.popleft()
+                    try:
+                        w.conn.send((index, jobs[index].fn, jobs[index].arg))
+                        w.index = index
+                    except (OSError, BrokenPipeError):  # died while idle: replace it
+                        queue.appendleft(index)
+                        w.stop()
+                        workers[i] = _Worker(ctx)
             busy = [w for w in workers if w.index is not None]
             ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]))
             for i, w in enumerate(workers):

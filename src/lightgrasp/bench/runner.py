@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lightgrasp.bench.executor import ExecutorSpec, Job, run_jobs
+from lightgrasp.bench.executor import ExecutorSpec, Job, clear_worker_cache, run_jobs
 from lightgrasp.bench.frames import SAVE_FRAMES
 from lightgrasp.bench.progress import progress_bar
 from lightgrasp.bench.records import AttemptRecord, BenchMeta, now_iso
@@ -103,6 +103,31 @@ def finished_trials(
     }
 
 
+def _run_jobs(
+    opts: BenchOptions,
+    out: Path,
+    jobs: list[Job],
+    plan: list[tuple[int, int]],
+    done: dict[tuple[int, int], tuple[AttemptRecord, ...]],
+    orders: dict[tuple[int, int], list[str]],
+    meta: BenchMeta,
+    masses: dict[str, float],
+    meter: Any,
+    total: int,
+) -> None:
+    """Run the jobs; after each finished trial write its files and the results."""
+    with meter, progress_bar(total, "benchmark", enabled=opts.show_progress) as bar:
+        if done:
+            bar.advance(sum(len(orders[k]) for k in done), status="resumed")
+        for job, result in run_jobs(jobs, opts.executor):
+            level, trial = job.key
+            write_trial_files(out, result, level, trial)
+            done[job.key] = result.records
+            write_results(out, ordered_records(plan, done), meta, item_masses_g=masses, plots=False)
+            fails = sum(not r.success for r in result.records)
+            bar.advance(len(result.records), status=f"L{level} t{trial}: {fails} failed")
+
+
 def run_benchmark(
     opts: BenchOptions,
     *,
@@ -168,16 +193,10 @@ def run_benchmark(
     # Power over the whole run where the machine exposes it (RAPL / nvidia-smi), else the
     # declared --power-watts; the source is stated in the results (this machine only).
     meter = PowerMeter()
-    with meter, progress_bar(total, "benchmark", enabled=opts.show_progress) as bar:
-        if done:
-            bar.advance(sum(len(orders[k]) for k in done), status="resumed")
-        for job, result in run_jobs(jobs, opts.executor):
-            level, trial = job.key
-            write_trial_files(out, result, level, trial)
-            done[job.key] = result.records
-            write_results(out, ordered_records(plan, done), meta, item_masses_g=masses, plots=False)
-            fails = sum(not r.success for r in result.records)
-            bar.advance(len(result.records), status=f"L{level} t{trial}: {fails} failed")
+    try:
+        _run_jobs(opts, out, jobs, plan, done, orders, meta, masses, meter, total)
+    finally:
+        clear_worker_cache()  # the perceiver made above for the meta facts
     watts, source = resolve_power(meter, opts.power_watts)
     meta = dataclasses.replace(meta, finished=now_iso(), power_watts=watts, power_source=source)
     paths = write_results(out, ordered_records(plan, done), meta, item_masses_g=masses, plots=True)

@@ -182,6 +182,7 @@ def run_sweep(
 
     ``job_fn`` runs one :class:`TrialJob` (default :func:`run_trial`; a wrapper of it
     injects faults in tests)."""
+    from lightgrasp.bench.hardware import hardware_report
     from lightgrasp.bench.sweep_report import sweep_document, write_sweep
 
     executor = executor or ExecutorSpec()
@@ -198,6 +199,7 @@ def run_sweep(
         "started": now_iso(),
         "finished": None,
         "executor": executor.describe(),
+        "hardware": hardware_report(),  # of the driver's machine
     }
     setups = {cell: _setup(cell, grid, cfg) for cell in grid.cells()}
     jobs = [

@@ -17,6 +17,7 @@ def add_executor_args(p: argparse.ArgumentParser, *, workers: bool = True) -> No
             "--workers",
             type=int,
             default=1,
+            metavar="N",
             help="local worker processes, one MuJoCo world each (default 1: serial)",
         )
     p.add_argument(
@@ -32,6 +33,7 @@ def add_executor_args(p: argparse.ArgumentParser, *, workers: bool = True) -> No
         "--retries",
         type=int,
         default=2,
+        metavar="K",
         help="re-runs of a job whose worker died (default 2)",
     )
 

@@ -39,25 +39,51 @@ def register_sweep(bench: argparse.ArgumentParser) -> None:
         help="run a grid of seeds x levels x pipelines x catalogues; one combined table",
         description="Run every trial of a grid as an independent job (serially, on "
         "--workers local processes or on --ray), then write sweep.json / .md / .csv / .png "
-        "with per-cell success rates, Wilson 95 %% intervals and failures per item.",
+        "with per-cell success rates, Wilson 95 % intervals and failures per item.",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--grid", type=Path, default=None, help="grid YAML (keys as below)")
-    p.add_argument("--seeds", default=None, help="base seeds: 0,1,2 or 0-9 (default 0)")
-    p.add_argument("--levels", default=None, help="1, 2, 3, a comma list or all (default 1)")
-    p.add_argument("--pipelines", default=None, help="oracle and/or model pipelines (oracle)")
     p.add_argument(
-        "--catalogues", default=None, help="items YAML paths, or default (the shipped one)"
+        "--grid", type=Path, default=None, metavar="YAML", help="grid YAML (keys as below)"
     )
-    p.add_argument("--trials", dest="sweep_trials", type=int, default=None, help="per cell (1)")
-    p.add_argument("--items", dest="sweep_items", default=None, help="item subset (one level)")
-    p.add_argument("--out", dest="sweep_out", type=Path, default=Path("runs/sweep"))
+    p.add_argument(
+        "--seeds", default=None, metavar="S", help="base seeds: 0,1,2 or 0-9 (default 0)"
+    )
+    p.add_argument(
+        "--levels", default=None, metavar="L", help="1, 2, 3, a comma list or all (default 1)"
+    )
+    p.add_argument(
+        "--pipelines", default=None, metavar="P", help="oracle and/or model pipelines (oracle)"
+    )
+    p.add_argument(
+        "--catalogues",
+        default=None,
+        metavar="YAML",
+        help="items YAML paths, or default (the shipped one)",
+    )
+    p.add_argument(
+        "--trials", dest="sweep_trials", type=int, default=None, metavar="N", help="per cell (1)"
+    )
+    p.add_argument(
+        "--items", dest="sweep_items", default=None, metavar="A,B", help="item subset (one level)"
+    )
+    p.add_argument(
+        "--out",
+        dest="sweep_out",
+        type=Path,
+        default=Path("runs/sweep"),
+        metavar="DIR",
+        help="output folder (default runs/sweep)",
+    )
     p.add_argument("--resume", dest="sweep_resume", action="store_true", help="skip done jobs")
-    p.add_argument("--models", dest="sweep_models", type=Path, default=None, help="ONNX dir")
-    p.add_argument("--config", dest="sweep_config", type=Path, default=None, help="robot YAML")
-    p.add_argument("--task-config", dest="sweep_task", type=Path, default=None)
-    p.add_argument("--world", dest="sweep_world", type=Path, default=None)
+    p.add_argument(
+        "--models", dest="sweep_models", type=Path, default=None, metavar="DIR", help="ONNX dir"
+    )
+    p.add_argument(
+        "--config", dest="sweep_config", type=Path, default=None, metavar="YAML", help="robot YAML"
+    )
+    p.add_argument("--task-config", dest="sweep_task", type=Path, default=None, metavar="YAML")
+    p.add_argument("--world", dest="sweep_world", type=Path, default=None, metavar="YAML")
     p.add_argument("--no-progress", dest="sweep_quiet", action="store_true")
     add_executor_args(p)
     p.set_defaults(func=run)
