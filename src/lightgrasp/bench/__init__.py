@@ -3,8 +3,12 @@
 Layout: :mod:`~lightgrasp.bench.records` (values and figures),
 :mod:`~lightgrasp.bench.report` (results.json/.md/.csv/.png, written atomically with
 :mod:`lightgrasp.io`), :mod:`~lightgrasp.bench.hardware` (hardware report, power
-meter), :mod:`~lightgrasp.bench.progress` (progress display), and the runner
-(``lightgrasp.bench.runner``). Importing this package pulls in no optional dependency.
+meter), :mod:`~lightgrasp.bench.progress` (progress display), the runner
+(``lightgrasp.bench.runner``), one trial as a job (``lightgrasp.bench.trial``), the
+executor that runs jobs serially, on local workers or on Ray
+(``lightgrasp.bench.executor``) and sweeps (``lightgrasp.bench.sweep``,
+``lightgrasp.bench.sweep_report``). Importing this package pulls in no optional
+dependency (Ray is imported only when ``--ray`` asks for it).
 """
 
 from lightgrasp.bench.hardware import PowerMeter, hardware_report, resolve_power
