@@ -46,6 +46,7 @@ def local_cluster():
     # the killer job lives in this test module: ship it by value to the Ray workers
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
     ray.init(
+        address="local",  # a new head of our own, never a cluster already on this machine
         _node_ip_address="127.0.0.1",
         num_cpus=2,
         include_dashboard=False,

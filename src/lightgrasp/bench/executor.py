@@ -255,7 +255,7 @@ def _run_ray(jobs: Sequence[Job], spec: ExecutorSpec) -> Iterator[tuple[Job, Any
     started = not ray.is_initialized()
     if started:
         ray.init(
-            address=spec.address,
+            address=spec.address or "local",  # "local": always a fresh instance of our own
             runtime_env=_worker_env() or None,
             include_dashboard=False,
             log_to_driver=False,
