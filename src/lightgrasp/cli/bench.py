@@ -173,10 +173,10 @@ def _print_summary(data: dict, out: Path) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from lightgrasp.bench.report import format_success
+    from lightgrasp.bench.report import format_interval, format_success
 
     table = Table(title="lightgrasp benchmark")
-    for col in ("level", "item", "success", "mean exec time (ms)", "failures"):
+    for col in ("level", "item", "success", "95% CI", "mean exec time (ms)", "failures"):
         table.add_column(col)
     for lv, level in sorted(data.get("levels", {}).items()):
         for name, item in level.get("items", {}).items():
@@ -186,13 +186,14 @@ def _print_summary(data: dict, out: Path) -> None:
             table.add_row(
                 str(lv),
                 name,
-                format_success(s.get("successes", 0), s.get("attempts", 0)),
+                format_success(s.get("successes", 0), s.get("attempts", 0), interval=False),
+                format_interval(s.get("success_ci95")),
                 "-" if t is None else f"{t * 1000:.1f}",
                 fails,
             )
         ls = level.get("summary", {})
-        rate = format_success(ls.get("successes", 0), ls.get("attempts", 0))
-        table.add_row(str(lv), "[b]all[/b]", rate, "", "")
+        rate = format_success(ls.get("successes", 0), ls.get("attempts", 0), interval=False)
+        table.add_row(str(lv), "[b]all[/b]", rate, format_interval(ls.get("success_ci95")), "", "")
     Console().print(table)
     print(f"results written to {out}/results.json, results.md, results.csv")
 
