@@ -34,7 +34,7 @@ gripper:
   speed_range_mm_s: [20.0, 150.0]   # SPE 0 .. SPE 255 (linear)
   calibration:                # measured POS at the open and closed stops
     pos_open: 0               # 85 mm
-    pos_closed: 255           # 0 mm
+    pos_closed: 228           # 0 mm: a 2F-85 stops near 228; measure with `lightgrasp hw calibrate-gripper`
     stroke_mm: 85.0
 
 base:

@@ -46,9 +46,10 @@ def test_hw_check_reports_gripper_and_base_up(servers, tmp_path: Path, capsys) -
     assert status == {"arm": "disabled", "gripper": "up", "base": "up", "camera": "up"}
     detail = {d["device"]: d["detail"] for d in report["devices"]}
     assert detail["gripper"]["FLT"] == 0 and detail["base"]["state"] == "3 Ready"
-    # changed nothing: GET requests only, no activation, no mission
-    assert all(r.startswith("GET ") for r in rq.emulator.requests)
-    assert rq.emulator.act == 0
+    # changed nothing: GETs and one SET of SPE to its own value, no activation, no mission
+    sets = [r for r in rq.emulator.requests if not r.startswith("GET ")]
+    assert sets == ["SET SPE 255"] and detail["gripper"]["set"] == "ack"
+    assert rq.emulator.act == 0 and rq.emulator.gto == 0
     assert {m for m, _ in mir.emulator.requests} == {"GET"} and not mir.emulator.queue
 
 
@@ -74,6 +75,19 @@ def test_hw_check_reports_a_server_that_went_away(tmp_path: Path, capsys) -> Non
     assert code == 1
     errors = {d["device"]: d["error"] for d in report["devices"]}
     assert "cannot connect" in errors["gripper"] and "connection failed" in errors["base"]
+
+
+def test_hw_check_reports_a_gripper_that_cannot_answer_a_set_as_down(
+    servers, tmp_path: Path, capsys
+) -> None:
+    rq, mir = servers
+    rq.emulator.mode = "no_set"  # GETs answered, SETs never (the old newline-waiting bug)
+    cfg = _write_config(tmp_path, rq.port, mir.port, enabled=False)
+    code = main(["hw", "check", "--config", str(cfg), "--json", "--only", "gripper"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 1
+    (dev,) = report["devices"]
+    assert dev["status"] == "down" and "no reply to 'SET SPE 255'" in dev["error"]
 
 
 def test_hw_check_bad_only(capsys) -> None:

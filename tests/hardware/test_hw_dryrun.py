@@ -35,7 +35,8 @@ def test_dry_run_pick_prints_every_command(dry) -> None:
     assert len(moves) >= 8 and any("moveL" in m for m in moves)
     assert all("# flange ->" in m or "# q ->" in m for m in moves)  # poses and joints
     grip = run.printer.of("gripper")
-    assert grip[0].startswith("SET ACT 1") and any("FOR 0 GTO 1" in g for g in grip)
+    assert grip[0].startswith("SET ACT 0 ATR 0") and grip[1].startswith("SET ACT 1")
+    assert any("FOR 0 GTO 1" in g for g in grip)
     assert any("close with 26.96 N" in g for g in grip)  # 337 g x 80 N/kg
     base = run.printer.of("base")
     assert len(base) >= 3 and all(b.startswith("POST mission_queue") for b in base)

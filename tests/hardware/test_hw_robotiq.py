@@ -25,9 +25,14 @@ from lightgrasp.hardware.robotiq import (
 )
 
 
+CAL = RobotiqCalibration(pos_open=0, pos_closed=228, stroke_mm=85.0)  # a measured 2F-85
+
+
 def _cfg(port: int, **kw: float):
     hw = hardware_config_from_dict(loopback_config(port, 1, replay_folder="x"))
-    return replace(hw.gripper, timeout_s=0.3, motion_timeout_s=0.5, poll_s=0.005, **kw)
+    return replace(
+        hw.gripper, timeout_s=0.3, motion_timeout_s=0.5, poll_s=0.005, calibration=CAL, **kw
+    )
 
 
 @pytest.fixture
@@ -130,8 +135,8 @@ def test_motion_that_never_ends_times_out(server) -> None:
 @pytest.mark.parametrize(
     ("mode", "message"),
     [
-        ("malformed", "malformed reply to GET STA"),
-        ("silent", "no reply to 'GET STA' within 0.3 s"),
+        ("malformed", "malformed reply to GET ACT"),
+        ("silent", "no reply to 'GET ACT' within 0.3 s"),
         ("drop", "connection closed by the gripper"),
     ],
 )
@@ -160,7 +165,74 @@ def test_nothing_listening_is_a_connect_error() -> None:
         RobotiqGripper.connect(_cfg(port))
 
 
-def test_probe_only_reads(server) -> None:
+def test_probe_reads_and_sends_one_set_that_changes_nothing(server) -> None:
     info = probe(_cfg(server.port))
     assert info["STA"] == 0 and info["active"] is False and info["width_mm"] == 85.0
-    assert server.emulator.requests and all(r.startswith("GET ") for r in server.emulator.requests)
+    sets = [r for r in server.emulator.requests if r.startswith("SET ")]
+    assert sets == ["SET SPE 255"]  # the value it read back: no GTO, nothing moves
+    assert server.emulator.act == 0 and server.emulator.gto == 0
+
+
+def test_probe_reports_a_gripper_that_cannot_answer_a_set(server) -> None:
+    server.emulator.mode = "no_set"
+    with pytest.raises(HardwareError, match="no reply to 'SET SPE 255' within 0.3 s"):
+        probe(_cfg(server.port))
+
+
+def test_set_is_answered_by_a_bare_ack_on_the_wire(server) -> None:
+    import socket
+
+    with socket.create_connection(("127.0.0.1", server.port), timeout=1.0) as s:
+        s.sendall(b"SET SPE 10\n")
+        time.sleep(0.05)
+        assert s.recv(64) == b"ack"  # three bytes, no newline
+        s.sendall(b"GET SPE\n")
+        time.sleep(0.05)
+        assert s.recv(64) == b"SPE 10\n"
+
+
+def test_activation_needs_a_rising_edge_so_the_driver_resets_first(server) -> None:
+    emu = server.emulator
+    emu.act, emu.sta, emu.activation_s = 1, 0, 0.02  # ACT left at 1, gripper not active
+    g = RobotiqGripper.connect(_cfg(server.port))
+    g.activate()
+    sets = [r for r in emu.requests if r.startswith("SET ")]
+    assert sets == ["SET ACT 0 ATR 0", "SET ACT 1"]
+    assert g.is_active()
+    g.activate()  # already active: nothing sent
+    assert [r for r in emu.requests if r.startswith("SET ")] == sets
+    g.close_link()
+
+
+def test_activate_close_on_an_object_open_against_the_urcap_double(server) -> None:
+    g = RobotiqGripper.connect(_cfg(server.port))
+    server.emulator.motion_s = 0.03
+    g.activate()
+    held = g.close(force_n=20.0)
+    assert held.object_detected and held.width_mm == pytest.approx(40.0, abs=0.5)
+    opened = g.open()
+    assert not opened.object_detected and opened.width_mm == pytest.approx(85.0)
+    g.close_link()
+
+
+def test_calibrate_measures_the_closed_stop(server) -> None:
+    from lightgrasp.hardware.robotiq import calibrate
+
+    server.emulator.object_width_mm = None
+    g = RobotiqGripper.connect(replace(_cfg(server.port), calibration=RobotiqCalibration()))
+    cal = calibrate(g)
+    assert (cal.pos_open, cal.pos_closed) == (0, 228)
+    server.emulator.object_width_mm = 30.0
+    with pytest.raises(HardwareError, match="object"):
+        calibrate(g)
+    g.close_link()
+
+
+def test_a_late_reply_after_a_timeout_does_not_answer_the_next_request(server) -> None:
+    g = RobotiqGripper.connect(_cfg(server.port))
+    server.emulator.mode = "silent"
+    with pytest.raises(HardwareError, match="no reply"):
+        g.get("STA")
+    server.emulator.mode = "ok"
+    assert g.get("POS") == 0  # reconnected: a fresh link, no stale bytes
+    g.close_link()

@@ -39,6 +39,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     check.add_argument("--timeout", type=float, default=10.0, help="seconds per device (10)")
     check.add_argument("--json", action="store_true", help="print the report as JSON")
     check.set_defaults(func=run_check)
+    cal = hsub.add_parser(
+        "calibrate-gripper",
+        help="MOVES THE FINGERS: measure the 2F-85's open and closed POS, write them",
+        description="Activate the gripper (reset handshake), open to the stop, close to "
+        "the stop with nothing between the fingers, and write the measured POS values to "
+        "gripper.calibration.pos_open / pos_closed of the hardware YAML. The fingers move: "
+        "keep hands and objects clear. Asks for a typed 'yes' unless --yes.",
+    )
+    cal.add_argument("--config", type=Path, default=None, help="hardware YAML to update")
+    cal.add_argument("--yes", action="store_true", help="do not ask before moving the fingers")
+    cal.add_argument("--no-write", action="store_true", help="measure and print only")
+    cal.set_defaults(func=run_calibrate)
     hw.set_defaults(func=lambda args: _no_subcommand(hw))
 
 
@@ -106,3 +118,56 @@ def run_check(args: argparse.Namespace) -> int:
     n_en = sum(c.enabled for c in checks)
     print(f"{n_up} of {n_en} enabled devices up; nothing was moved or changed")
     return 0 if ok else 1
+
+
+def write_gripper_calibration(path: Path, pos_open: int, pos_closed: int) -> None:
+    """Set gripper.calibration.pos_open / pos_closed in the YAML at ``path``, keeping its
+    comments (line edit inside the gripper section; ConfigError when it has no such
+    lines), then reload it to prove the values took."""
+    import re
+
+    from lightgrasp.config.hardware import load_hardware_config
+    from lightgrasp.errors import ConfigError
+    from lightgrasp.io import atomic_write_text
+
+    lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+    section, done = "", set()
+    for i, ln in enumerate(lines):
+        top = re.match(r"^([A-Za-z_]\w*):", ln)
+        if top:
+            section = top.group(1)
+        m = re.match(r"^(\s+)(pos_open|pos_closed):\s*\d+(.*)$", ln.rstrip("\n"))
+        if section == "gripper" and m:
+            value = pos_open if m.group(2) == "pos_open" else pos_closed
+            lines[i] = f"{m.group(1)}{m.group(2)}: {value}{m.group(3)}\n"
+            done.add(m.group(2))
+    if done != {"pos_open", "pos_closed"}:
+        raise ConfigError(f"{path}: no gripper.calibration pos_open / pos_closed lines to update")
+    atomic_write_text(path, "".join(lines))
+    cal = load_hardware_config(path).gripper.calibration
+    if (cal.pos_open, cal.pos_closed) != (pos_open, pos_closed):
+        raise ConfigError(f"{path}: calibration written but read back as {cal}")
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    from lightgrasp.config.hardware import default_hardware_config_path, load_hardware_config
+    from lightgrasp.hardware.robotiq import RobotiqGripper, calibrate
+    from lightgrasp.task.real import confirm
+
+    path = args.config if args.config is not None else default_hardware_config_path()
+    hw = load_hardware_config(path)
+    g = hw.gripper
+    print(f"calibrate-gripper: {g.host}:{g.port}; the fingers will open and close fully")
+    if not args.yes and not confirm("type 'yes' to move the fingers: "):
+        print("not confirmed: nothing sent")
+        return 1
+    gripper = RobotiqGripper.connect(g)
+    try:
+        cal = calibrate(gripper)
+    finally:
+        gripper.close_link()
+    print(f"measured: pos_open {cal.pos_open}, pos_closed {cal.pos_closed}")
+    if not args.no_write:
+        write_gripper_calibration(Path(path), cal.pos_open, cal.pos_closed)
+        print(f"wrote gripper.calibration to {path}")
+    return 0

@@ -29,17 +29,34 @@ from lightgrasp.io import atomic_write_text
 # ----------------------------------------------------------------------------- Robotiq
 
 
+CLOSED_STOP_POS = 228  # where a real 2F-85 ends a full close (POS 255 requested)
+
+
 @dataclass
 class RobotiqEmulator:
-    """The 2F-85 register state behind the URCap socket (thread-safe).
+    """The 2F-85 register state behind the URCap socket (thread-safe), written from
+    Robotiq's manual and URCap behaviour, not from our driver:
+
+    - ``SET ...`` is answered by the 3 bytes ``ack`` and no newline; ``GET VAR`` by
+      ``VAR n\n``; anything else by ``?`` (no newline after a SET, a line otherwise).
+    - Activation happens only on a rising edge of ACT (0 -> 1): STA goes 0 -> 1
+      (``activation_s``) -> 3. ``ACT 0`` resets: STA 0, GTO 0, OBJ 0, faults cleared.
+      ``ACT 1`` while ACT is already 1 does nothing.
+    - ``GTO 1`` with POS/SPE/FOR starts a motion: PRE echoes POS; OBJ is 0 while the
+      fingers move, then 2 (stopped on ``object_width_mm`` while closing) or 3 (at the
+      requested position, or at the mechanical stop ``closed_stop_pos`` when more was
+      asked for). A motion before activation sets FLT 7 and does nothing.
+    - ``flt`` set by a test is a gripper fault: motions are refused until a reset.
 
     ``mode``: "ok", "malformed" (GET replies garbled), "silent" (no reply at all),
-    "drop" (the connection is closed on the next request), "nack" (SET answered "?").
-    A motion takes ``motion_s``; activation takes ``activation_s``.
+    "drop" (the connection is closed on the next request), "nack" (SET answered "?"),
+    "no_set" (GETs answered, SETs never: a gripper that cannot be driven). A motion
+    takes ``motion_s`` (0: instant).
     """
 
     object_width_mm: float | None = None
     stroke_mm: float = 85.0
+    closed_stop_pos: int = CLOSED_STOP_POS
     motion_s: float = 0.0
     activation_s: float = 0.0
     mode: str = "ok"
@@ -50,6 +67,7 @@ class RobotiqEmulator:
     spe: int = 255
     force: int = 0
     gto: int = 0
+    atr: int = 0
     flt: int = 0
     requests: list[str] = field(default_factory=list)
     _t_move: float = 0.0
@@ -61,20 +79,20 @@ class RobotiqEmulator:
         if self.object_width_mm is None:
             return None
         frac = min(max(self.object_width_mm / self.stroke_mm, 0.0), 1.0)
-        return int(round(255 - 255 * frac))
+        return int(round(self.closed_stop_pos * (1.0 - frac)))
 
     def _state(self) -> tuple[int, int]:
         """(actual POS, OBJ) now."""
-        if self.sta != 3:
-            return self.pos, 0
-        target = self.pre
+        if self.sta != 3 or not self.gto:
+            return self.pos, 0 if self.sta != 3 else 3
+        target = min(self.pre, self.closed_stop_pos)
         stop = self._object_pos()
-        contact = stop is not None and self._start_pos < stop <= target
+        contact = stop is not None and self._start_pos < stop < target
         end = stop if contact and stop is not None else target
-        if time.monotonic() - self._t_move < self.motion_s:
-            return self._start_pos, 0
-        obj = (2 if contact else 3) if self.gto else 3
-        return end, obj
+        frac = 1.0 if self.motion_s <= 0 else (time.monotonic() - self._t_move) / self.motion_s
+        if frac < 1.0:
+            return int(round(self._start_pos + max(frac, 0.0) * (end - self._start_pos))), 0
+        return end, 2 if contact else 3
 
     def handle(self, line: str) -> str | None:
         """The reply to one request line (None: stay silent)."""
@@ -86,6 +104,8 @@ class RobotiqEmulator:
                 self.sta = 3
             parts = line.split()
             if len(parts) >= 3 and parts[0] == "SET" and len(parts) % 2 == 1:
+                if self.mode == "no_set":
+                    return None
                 if self.mode == "nack":
                     return "?"
                 return self._set(dict(zip(parts[1::2], parts[2::2], strict=True)))
@@ -99,22 +119,26 @@ class RobotiqEmulator:
         except ValueError:
             return "?"
         if vals.get("ACT") == 0:
-            self.act, self.sta = 0, 0
-        if vals.get("ACT") == 1 and self.act == 0:
+            self.pos, _ = self._state()
+            self.act, self.sta, self.gto, self.flt = 0, 0, 0, 0
+        elif vals.get("ACT") == 1 and self.act == 0:  # rising edge only
             self.act, self.sta, self._t_act = 1, 1, time.monotonic()
-            self.flt = 0 if self.flt in (5, 7) else self.flt
             if self.activation_s <= 0:
                 self.sta = 3
+        self.atr = vals.get("ATR", self.atr)
         self.spe = vals.get("SPE", self.spe)
         self.force = vals.get("FOR", self.force)
         if "POS" in vals or "GTO" in vals:
             if self.sta != 3:
                 self.flt = 7  # the activation bit must be set first
                 return "ack"
+            if self.flt:
+                return "ack"  # a faulted gripper acknowledges but does not move
             self.pos, _ = self._state()
             self._start_pos = self.pos
-            self.pre = vals.get("POS", self.pre)
             self.gto = vals.get("GTO", self.gto)
+            if self.gto:
+                self.pre = vals.get("POS", self.pre)
             self._t_move = time.monotonic()
         return "ack"
 
@@ -130,6 +154,7 @@ class RobotiqEmulator:
             "SPE": self.spe,
             "FOR": self.force,
             "GTO": self.gto,
+            "ATR": self.atr,
         }
         if var not in values:
             return "?"
@@ -146,9 +171,12 @@ class _RobotiqHandler(socketserver.StreamRequestHandler):
         for raw in self.rfile:
             if emu.mode == "drop":
                 return
-            reply = emu.handle(raw.decode("ascii", "replace").strip())
-            if reply is not None:
-                self.wfile.write(reply.encode("ascii") + b"\n")
+            line = raw.decode("ascii", "replace").strip()
+            reply = emu.handle(line)
+            if reply is None:
+                continue
+            end = b"" if line.startswith("SET ") else b"\n"  # the URCap: bare "ack"
+            self.wfile.write(reply.encode("ascii") + end)
 
 
 class _RobotiqTCPServer(socketserver.ThreadingTCPServer):

@@ -1,16 +1,25 @@
 """Robotiq 2F-85 through the URCap's socket (TCP 63352 on the UR controller).
 
-The protocol is ASCII lines: ``SET VAR VAL [VAR VAL ...]`` answered by ``ack``, and
-``GET VAR`` answered by ``VAR VAL``. Variables used here: ``ACT`` (1 = activate),
-``GTO`` (1 = go to the requested position), ``POS`` (0 open .. 255 closed; on GET the
-actual position), ``PRE`` (the position request the gripper echoes), ``SPE`` and
-``FOR`` (0..255), ``STA`` (3 = activated), ``OBJ`` (0 moving, 1 contact while opening,
-2 contact while closing = object held, 3 arrived without contact), ``FLT`` (fault code).
+The protocol is ASCII requests ending in ``\n``: ``SET VAR VAL [VAR VAL ...]`` is
+answered by the three bytes ``ack`` with **no newline** (Robotiq's URScript reads
+exactly 3 bytes); ``GET VAR`` is answered by the line ``VAR VAL\n``. Variables used
+here: ``ACT`` (1 = activate; only a rising edge 0 -> 1 activates), ``ATR`` (automatic
+release), ``GTO`` (1 = go to the requested position), ``POS`` (0 open .. 255 closed;
+on GET the actual position), ``PRE`` (the position request the gripper echoes), ``SPE``
+and ``FOR`` (0..255), ``STA`` (0 reset, 1 activating, 3 activated), ``OBJ`` (0 moving,
+1 contact while opening, 2 contact while closing = object held, 3 arrived without
+contact), ``FLT`` (fault code).
+
+Activation is the reset handshake: ``SET ACT 0 ATR 0``, wait for STA 0, ``SET ACT 1``,
+wait for STA 3. Closing requests POS 255: a real 2F-85 stops at its mechanical end
+(about POS 228-230), which :func:`calibrate` measures and ``hw calibrate-gripper``
+writes into the hardware YAML.
 
 Mappings (linear, calibratable): width ``stroke_mm`` (85 mm) at ``pos_open`` (0) ..
-0 mm at ``pos_closed`` (255); force 20 N = FOR 0 .. 235 N = FOR 255; speed 20 mm/s =
+0 mm at ``pos_closed``; force 20 N = FOR 0 .. 235 N = FOR 255; speed 20 mm/s =
 SPE 0 .. 150 mm/s = SPE 255. Every request has a timeout; a silent, dropped or
-garbled reply and any gripper fault raise :class:`HardwareError`.
+garbled reply and any gripper fault raise :class:`HardwareError`. After a timeout the
+link reconnects before the next request, so a late reply cannot answer it.
 """
 
 from __future__ import annotations
@@ -41,6 +50,7 @@ FAULTS = {
 
 
 DEFAULT_CALIBRATION = RobotiqCalibration()
+POS_FULL_CLOSE = 255  # a close requests the end; the fingers stop at the mechanical stop
 
 
 def _linear_byte(value: float, lo: float, hi: float, what: str, unit: str) -> int:
@@ -98,11 +108,14 @@ def parse_get(var: str, reply: str) -> int:
 
 
 class Link(Protocol):
-    """One request line -> one reply line (no newline on either)."""
+    """One request (no newline) -> its reply: ``ack`` for a SET, ``VAR VAL`` for a GET."""
 
     def request(self, line: str) -> str: ...
 
     def close(self) -> None: ...
+
+
+ACK = b"ack"
 
 
 class SocketLink:
@@ -111,31 +124,72 @@ class SocketLink:
     def __init__(self, host: str, port: int = 63352, *, timeout_s: float = 2.0) -> None:
         self.host, self.port, self.timeout_s = host, int(port), float(timeout_s)
         self._lock = threading.Lock()
-        try:
-            self._sock = socket.create_connection((host, self.port), timeout=self.timeout_s)
-        except OSError as exc:
-            raise HardwareError(f"robotiq: cannot connect to {host}:{port}: {exc}") from None
-        self._sock.settimeout(self.timeout_s)
+        self._sock: socket.socket | None = None
         self._buf = b""
+        self._connect()
+
+    def _connect(self) -> None:
+        try:
+            sock = socket.create_connection((self.host, self.port), timeout=self.timeout_s)
+        except OSError as exc:
+            raise HardwareError(
+                f"robotiq: cannot connect to {self.host}:{self.port}: {exc}"
+            ) from None
+        sock.settimeout(self.timeout_s)
+        self._sock, self._buf = sock, b""
+
+    def _drop(self) -> None:
+        """Forget the connection: the next request reconnects (no stale replies)."""
+        if self._sock is not None:
+            try:
+                self._sock.close()
+            except OSError:
+                pass
+        self._sock, self._buf = None, b""
 
     def request(self, line: str) -> str:
         with self._lock:
             try:
+                if self._sock is None:
+                    self._connect()
+                assert self._sock is not None
                 self._sock.sendall(line.encode("ascii") + b"\n")
+                if line.startswith("SET "):
+                    return self._read_ack(line)
                 return self._read_line(line)
             except TimeoutError:
+                self._drop()
                 raise HardwareError(
                     f"robotiq: no reply to {line!r} within {self.timeout_s:g} s"
                 ) from None
+            except HardwareError:
+                self._drop()
+                raise
             except OSError as exc:
+                self._drop()
                 raise HardwareError(f"robotiq: connection lost during {line!r}: {exc}") from None
+
+    def _recv(self, line: str) -> None:
+        assert self._sock is not None
+        chunk = self._sock.recv(1024)
+        if not chunk:
+            raise HardwareError(f"robotiq: connection closed by the gripper during {line!r}")
+        self._buf += chunk
+
+    def _read_ack(self, line: str) -> str:
+        """A SET's reply: exactly the three bytes ``ack`` (no newline follows)."""
+        while len(self._buf) < len(ACK) and (not self._buf or ACK.startswith(self._buf)):
+            self._recv(line)
+        if self._buf.startswith(ACK):
+            self._buf = self._buf[len(ACK) :]
+            return "ack"
+        raw = self._buf.split(b"\n", 1)[0]
+        self._buf = b""
+        return raw.decode("ascii", "replace").strip()
 
     def _read_line(self, line: str) -> str:
         while b"\n" not in self._buf:
-            chunk = self._sock.recv(1024)
-            if not chunk:
-                raise HardwareError(f"robotiq: connection closed by the gripper during {line!r}")
-            self._buf += chunk
+            self._recv(line)
             if len(self._buf) > 4096:
                 raise HardwareError(f"robotiq: reply to {line!r} too long (no newline)")
         raw, self._buf = self._buf.split(b"\n", 1)
@@ -145,10 +199,8 @@ class SocketLink:
             raise HardwareError(f"robotiq: non-ASCII reply to {line!r}: {raw[:40]!r}") from None
 
     def close(self) -> None:
-        try:
-            self._sock.close()
-        except OSError:
-            pass
+        with self._lock:
+            self._drop()
 
 
 @dataclass(frozen=True)
@@ -215,13 +267,17 @@ class RobotiqGripper:
         return self.get("STA") == 3
 
     def activate(self) -> None:
-        """Activate (ACT 1) unless already active; waits for STA 3. Moves the fingers."""
-        if self.is_active():
+        """Activate with the reset handshake unless already active (ACT 1, STA 3):
+        ``SET ACT 0 ATR 0``, wait for STA 0, ``SET ACT 1``, wait for STA 3. Moves the
+        fingers (they sweep open and closed once)."""
+        st = self.status()
+        if st.active and not st.flt:
             return
-        if self.get("FLT"):
-            self.set("clear the fault before activating", ACT=0)
-        self.set("activate", ACT=1)
-        self._wait("activation", self.is_active, self.cfg.motion_timeout_s)
+        t = self.cfg.motion_timeout_s
+        self.set("reset before activating", ACT=0, ATR=0)
+        self._wait("reset (STA 0)", lambda: self.get("STA") == 0, t)
+        self.set("activate (rising edge of ACT)", ACT=1)
+        self._wait("activation (STA 3)", self.is_active, t)
         self.check_fault()
 
     def _move(self, pos: int, spe: int, force: int, note: str) -> RobotiqStatus:
@@ -246,7 +302,7 @@ class RobotiqGripper:
         speed = self.cfg.speed_mm_s if speed_mm_s is None else float(speed_mm_s)
         spe = speed_byte(speed, self.cfg.speed_range_mm_s)
         st = self._move(
-            self.cfg.calibration.pos_closed,
+            POS_FULL_CLOSE,
             spe,
             force,
             f"close with {float(force_n):g} N at {speed:g} mm/s",
@@ -264,10 +320,14 @@ class RobotiqGripper:
 
 
 def probe(cfg: RobotiqConfig) -> dict[str, object]:
-    """Read-only check for ``hw check``: connect and GET the status (no SET)."""
+    """Check for ``hw check``: connect, GET the status, and send one SET that changes
+    nothing (``SET SPE`` to the value read back, no GTO: nothing moves). A gripper that
+    cannot acknowledge a SET cannot be driven: that raises HardwareError (down)."""
     link = SocketLink(cfg.host, cfg.port, timeout_s=cfg.timeout_s)
     try:
-        st = RobotiqGripper(link, cfg).status()
+        g = RobotiqGripper(link, cfg)
+        st = g.status()
+        g.set("probe: SPE to its current value", SPE=g.get("SPE"))
     finally:
         link.close()
     info: dict[str, object] = {
@@ -277,7 +337,35 @@ def probe(cfg: RobotiqConfig) -> dict[str, object]:
         "width_mm": round(width_mm_from_pos(st.pos, cfg.calibration), 1),
         "OBJ": st.obj,
         "FLT": st.flt,
+        "set": "ack",
     }
     if st.flt:
         info["fault"] = FAULTS.get(st.flt, "unknown fault")
     return info
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Measured POS at the open and at the closed stop (no object between the fingers)."""
+
+    pos_open: int
+    pos_closed: int
+
+
+def calibrate(gripper: RobotiqGripper) -> Calibration:
+    """Activate, open fully (POS 0), read POS; close fully (POS 255) with nothing
+    between the fingers, read POS. HardwareError when an object stopped the fingers or
+    the two stops are too close to be a stroke."""
+    gripper.activate()
+    spe = speed_byte(gripper.cfg.speed_mm_s, gripper.cfg.speed_range_mm_s)
+    opened = gripper._move(0, spe, 0, "calibrate: open to the stop")
+    closed = gripper._move(POS_FULL_CLOSE, spe, 0, "calibrate: close to the stop")
+    if closed.obj == 2 or opened.obj == 1:
+        raise HardwareError("robotiq: calibration stopped on an object: clear the fingers")
+    if closed.pos - opened.pos < 100:
+        raise HardwareError(
+            f"robotiq: calibration measured POS {opened.pos} open and {closed.pos} closed: "
+            "too short a stroke for a 2F-85"
+        )
+    gripper._move(0, spe, 0, "calibrate: open again")
+    return Calibration(opened.pos, closed.pos)

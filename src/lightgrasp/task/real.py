@@ -112,6 +112,24 @@ class RealRun:
         self.devices.close()
 
 
+def confirm(prompt: str, *, stdin: Any = None, stream: Any = None) -> bool:
+    """Ask for a typed ``yes`` on ``stdin``; anything else, a closed or non-interactive
+    stdin (EOF) is a no. Nothing moves before a person has typed it."""
+    import sys
+
+    inp = stdin if stdin is not None else sys.stdin
+    out = stream if stream is not None else sys.stdout
+    print(prompt, end="", file=out, flush=True)
+    try:
+        line = inp.readline()
+    except (OSError, ValueError):  # closed stdin
+        return False
+    if not line:
+        print("(no input: not confirmed)", file=out, flush=True)
+        return False
+    return line.strip().lower() == "yes"
+
+
 def _model_perceiver(hw: Any, task_cfg: Any) -> Any:
     """The ONNX detector + segmenter (ModelNotInstalledError when the files are missing)."""
     from lightgrasp.task.model_perceiver import ModelPerceiver
