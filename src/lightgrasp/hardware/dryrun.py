@@ -96,18 +96,32 @@ class PlanningRTDE:
         self.tcp_offset = list(tcp)
         return True
 
-    def moveJ(self, q: list[float], speed: float, acceleration: float) -> bool:  # noqa: N802
+    def getSafetyStatusBits(self) -> int:  # noqa: N802
+        return 1  # normal mode
+
+    def moveJ(self, q: list[float], speed: float = 1.05, acceleration: float = 1.4,  # noqa: N802
+              asynchronous: bool = False) -> bool:  # fmt: skip
         self.q = np.asarray(q, dtype=float)
         return True
 
-    def moveL(self, pose: list[float], speed: float, acceleration: float) -> bool:  # noqa: N802
+    def moveL(self, pose: list[float], speed: float = 0.25, acceleration: float = 1.2,  # noqa: N802
+              asynchronous: bool = False) -> bool:  # fmt: skip
         try:
             self.q = inverse(pose_to_matrix(np.asarray(pose)), self.q, self._model)
         except NoSolutionError:
             return False
         return True
 
-    def stopL(self, a: float = 10.0) -> None:  # noqa: N802
+    def getAsyncOperationProgress(self) -> int:  # noqa: N802
+        return -1  # every planned move has landed already
+
+    def isSteady(self) -> bool:  # noqa: N802
+        return True
+
+    def stopJ(self, a: float = 2.0, asynchronous: bool = False) -> None:  # noqa: N802
+        pass
+
+    def stopL(self, a: float = 10.0, asynchronous: bool = False) -> None:  # noqa: N802
         pass
 
     def getInverseKinematicsHasSolution(self, x: list[float], qnear: list[float]) -> bool:  # noqa: N802
@@ -136,10 +150,9 @@ def dry_run_arm(
 ) -> URArm:
     """The real UR adapter over :class:`PlanningRTDE`, printing every command."""
     rtde = PlanningRTDE(arm_model, q0)
-    echo = printer.for_device("arm")
-    echo("rtde_c.setTcp([0, 0, 0, 0, 0, 0])   # moveL / getActualTCPPose in flange poses")
-    rtde.setTcp([0.0] * 6)
-    return URArm(rtde, rtde, arm_model=arm_model, cfg=cfg, echo=echo)
+    arm = URArm(rtde, rtde, arm_model=arm_model, cfg=cfg, echo=printer.for_device("arm"))
+    arm.enable()
+    return arm
 
 
 class _EmulatedLink:

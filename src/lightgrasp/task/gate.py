@@ -1,11 +1,30 @@
 """The one gate every arm command passes: envelope, joint limits, speeds, halts.
 
-:class:`GatedArm` wraps any :class:`~lightgrasp.hardware.protocols.Arm`. Each command is
-checked, the verdict is logged (``kind="gate"``) and only an accepted command reaches
-the device. After :meth:`halt` nothing moves again.
+:class:`GatedArm` wraps any :class:`~lightgrasp.hardware.protocols.Arm` (the real UR
+and the simulated one alike). Each command is checked, the verdict is logged
+(``kind="gate"``) and only an accepted command reaches the device.
+
+Speed limits at the fingertips: the TCP (between the pads, ``flange2tcp``) moves at
+most ``TCP_SPEED_LIMIT_M_S`` (0.25 m/s) and accelerates at most ``TCP_ACC_LIMIT_M_S2``
+(0.5 m/s^2), the paper's values, on every move. A move's path is sampled with our FK
+(``PATH_STEP_RAD`` / ``PATH_STEP_M`` apart); with ``G = max |dp/ds|`` and ``H = max
+|d2p/ds2|`` of the TCP over the path parameter s and ``L`` the lead axis' travel, a
+trapezoid of speed v and acceleration a gives a TCP speed <= G v / L and acceleration
+<= H (v / L)^2 + G a / L; the gate lowers v and a until both bounds hold (with a 5 %
+margin) and sends the scaled values. Every sample must lie in the envelope (a path
+that starts outside may only leave towards it). Higher limits need an explicit
+``tcp_limits`` override, which is logged.
+
+Halts: :meth:`GatedArm.halt` (any thread) stops the device at once, latches, tells the
+``on_halt`` listeners (the real run pauses the base there) and refuses every later
+command until :meth:`GatedArm.reset`.
 """
 
 from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Callable
 
 import numpy as np
 
@@ -18,16 +37,58 @@ from lightgrasp.kinematics import (
     check_envelope,
     flange2tcp,
     forward,
+    within_envelope,
 )
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.outcomes import UnsafeCommandError
 
+TCP_SPEED_LIMIT_M_S = 0.25  # the paper's TCP speed
+TCP_ACC_LIMIT_M_S2 = 0.5  # the paper's TCP acceleration
+MARGIN = 0.95
+PATH_STEP_RAD = 0.02  # joint-path sampling (lead joint)
+PATH_STEP_M = 0.005  # linear-path sampling
+
+
+def _path_bounds(P: np.ndarray) -> tuple[float, float]:
+    """(max |dp/ds|, max |d2p/ds2|) of points P (N, 3) sampled evenly over s in [0, 1]."""
+    if len(P) < 3:
+        return 0.0, 0.0
+    ds = 1.0 / (len(P) - 1)
+    d1 = np.linalg.norm(np.diff(P, axis=0), axis=1) / ds
+    d2 = np.linalg.norm(np.diff(P, 2, axis=0), axis=1) / ds**2
+    return float(d1.max()), float(d2.max())
+
+
+def scale_for_tcp(
+    lead: float, G: float, H: float, speed: float, acc: float, vmax: float, amax: float
+) -> tuple[float, float]:
+    """Largest (v <= speed, a <= acc) of a trapezoid over ``lead`` whose TCP bounds
+    G v / L <= vmax and H (v / L)^2 + G a / L <= amax hold (with ``MARGIN``)."""
+    if lead <= 0.0 or G <= 0.0:
+        return speed, acc
+    vmax, amax = vmax * MARGIN, amax * MARGIN
+    v = min(speed, vmax * lead / G)
+    if H > 0.0:
+        v = min(v, lead * math.sqrt(0.5 * amax / H))  # centripetal: at most half of amax
+    a = min(acc, (amax - H * (v / lead) ** 2) * lead / G)
+    return v, a
+
 
 class GatedArm:
-    """An Arm whose every command is checked against the robot's limits first."""
+    """An Arm whose every command is checked against the robot's limits first.
+
+    ``tcp_limits`` (m/s, m/s^2) replaces the paper's TCP limits; it is logged once as
+    ``kind="gate_override"``.
+    """
 
     def __init__(
-        self, arm: Arm, robot_cfg: RobotConfig, arm_model: ArmModel, log: EventLog
+        self,
+        arm: Arm,
+        robot_cfg: RobotConfig,
+        arm_model: ArmModel,
+        log: EventLog,
+        *,
+        tcp_limits: tuple[float, float] | None = None,
     ) -> None:
         self._arm = arm
         self._cfg = robot_cfg
@@ -37,6 +98,17 @@ class GatedArm:
         self._tcp2flange = invert(self._flange2tcp)
         self.halted: str | None = None
         self.commands: list[dict[str, object]] = []
+        self.on_halt: list[Callable[[str], None]] = []  # e.g. the real run's base.stop
+        self._halt_lock = threading.Lock()
+        self.tcp_speed_limit, self.tcp_acc_limit = TCP_SPEED_LIMIT_M_S, TCP_ACC_LIMIT_M_S2
+        if tcp_limits is not None:
+            self.tcp_speed_limit, self.tcp_acc_limit = (float(x) for x in tcp_limits)
+            log.add("gate_override", tcp_speed_m_s=self.tcp_speed_limit,
+                    tcp_acc_m_s2=self.tcp_acc_limit)  # fmt: skip
+
+    @property
+    def model(self) -> ArmModel:
+        return self._model
 
     # -- reads pass through ------------------------------------------------------
     def joint_positions(self) -> np.ndarray:
@@ -55,10 +127,23 @@ class GatedArm:
         self._arm.stop()
 
     def halt(self, reason: str) -> None:
-        """Refuse every later command (camera fault, critical error, emergency stop)."""
-        self._arm.stop()
-        self.halted = reason
-        self._log.add("halt", reason=reason)
+        """Stop now (any thread) and refuse every later command until :meth:`reset`;
+        then the ``on_halt`` listeners (each failure is logged, never raised)."""
+        self.halted = self.halted or reason
+        dev_halt = getattr(self._arm, "halt", None)
+        (dev_halt(reason) if dev_halt is not None else self._arm.stop())  # type: ignore[func-returns-value]
+        with self._halt_lock:
+            self._log.add("halt", reason=reason)
+            for listener in self.on_halt:
+                try:
+                    listener(reason)
+                except Exception as exc:  # noqa: BLE001 - a halt must finish
+                    self._log.add("halt_listener_failed", reason=str(exc))
+
+    def reset(self) -> None:
+        """Accept commands again (the device's own latch is reset by its owner)."""
+        self.halted = None
+        self._log.add("gate_reset")
 
     # -- checks ----------------------------------------------------------------------
     def _refuse(self, cmd: str, why: str, **fields: object) -> UnsafeCommandError:
@@ -94,58 +179,99 @@ class GatedArm:
             raise self._refuse(cmd, str(exc), tcp=matrix_to_pose(tcp2base)) from exc
         return tcp2base
 
+    # -- speed scaling -------------------------------------------------------------
+    def _joint_path_tcp(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        lead = float(np.max(np.abs(q1 - q0)))
+        n = max(int(math.ceil(lead / PATH_STEP_RAD)), 8) + 1
+        s = np.linspace(0.0, 1.0, n)
+        return np.array([(forward(q0 + si * (q1 - q0), self._model) @ self._flange2tcp)[:3, 3]
+                         for si in s])  # fmt: skip
+
+    def _linear_path_tcp(self, T0: np.ndarray, T1: np.ndarray) -> np.ndarray:
+        from lightgrasp.geometry import matrix_to_rotvec, rotvec_to_matrix
+
+        d = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
+        n = max(int(math.ceil(d / PATH_STEP_M)), 8) + 1
+        rv = matrix_to_rotvec(T0[:3, :3].T @ T1[:3, :3])
+        r = self._flange2tcp[:3, 3]
+        pts = []
+        for si in np.linspace(0.0, 1.0, n):
+            R = T0[:3, :3] @ rotvec_to_matrix(si * rv)
+            pts.append((1 - si) * T0[:3, 3] + si * T1[:3, 3] + R @ r)
+        return np.array(pts)
+
+    def scaled_joint_speeds(
+        self, q0: np.ndarray, q1: np.ndarray, speed: float, acc: float
+    ) -> tuple[float, float]:
+        """(speed, acceleration) for a moveJ q0 -> q1 that keeps the TCP in its limits."""
+        q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+        G, H = _path_bounds(self._joint_path_tcp(q0, q1))
+        lead = float(np.max(np.abs(q1 - q0)))
+        return scale_for_tcp(lead, G, H, speed, acc, self.tcp_speed_limit, self.tcp_acc_limit)
+
+    def _check_path(self, cmd: str, P: np.ndarray) -> None:
+        inside = [within_envelope(p, self._cfg.envelope) for p in P]
+        first_in = next((i for i, ok in enumerate(inside) if ok), len(P))
+        bad = next((i for i in range(first_in, len(P)) if not inside[i]), None)
+        if bad is None and first_in < len(P):
+            return
+        k = bad if bad is not None else len(P) - 1
+        raise self._refuse(
+            cmd,
+            f"path leaves the envelope at sample {k} of {len(P)}: TCP "
+            f"({', '.join(f'{v:.3f}' for v in P[k])}) m",
+        )
+
+    def _accept(self, cmd: str, tcp2base: np.ndarray, v: float, a: float,
+                G: float, H: float, lead: float, **fields: object) -> None:  # fmt: skip
+        vt = G * v / lead if lead > 0 else 0.0
+        at = H * (v / lead) ** 2 + G * a / lead if lead > 0 else 0.0
+        self._log.add("gate", command=cmd, verdict="accepted", tcp=matrix_to_pose(tcp2base),
+                      speed=v, acceleration=a, tcp_speed_max=vt, tcp_acc_max=at,
+                      **fields)  # fmt: skip
+        self.commands.append({"command": cmd, "verdict": "accepted",
+                              "tcp": matrix_to_pose(tcp2base).tolist(),
+                              "tcp_speed_max": vt, "tcp_acc_max": at})  # fmt: skip
+
+    def _motion(self, cmd: str, res: MotionResult) -> MotionResult:
+        self._log.add("motion", command=cmd, completed=res.completed, reason=res.reason,
+                      duration_s=res.duration_s)  # fmt: skip
+        return res
+
     # -- commands ----------------------------------------------------------------
     def move_j(self, q: np.ndarray, *, speed: float, acceleration: float) -> MotionResult:
         s = self._cfg.speeds
         self._check_common("move_j", speed, acceleration, s.joint_rad_s, s.joint_acc_rad_s2)
         self._check_q("move_j", q)
-        tcp2base = self._check_tcp("move_j", forward(np.asarray(q, float), self._model))
-        self._log.add(
-            "gate",
-            command="move_j",
-            verdict="accepted",
-            q=q,
-            tcp=matrix_to_pose(tcp2base),
-            speed=speed,
-            acceleration=acceleration,
-        )
-        self.commands.append(
-            {"command": "move_j", "verdict": "accepted", "tcp": matrix_to_pose(tcp2base).tolist()}
-        )
-        res = self._arm.move_j(np.asarray(q, float), speed=speed, acceleration=acceleration)
-        self._log.add(
-            "motion",
-            command="move_j",
-            completed=res.completed,
-            reason=res.reason,
-            duration_s=res.duration_s,
-        )
-        return res
+        q1 = np.asarray(q, float)
+        tcp2base = self._check_tcp("move_j", forward(q1, self._model))
+        q0 = np.asarray(self._arm.joint_positions(), float)
+        P = self._joint_path_tcp(q0, q1)
+        self._check_path("move_j", P)
+        G, H = _path_bounds(P)
+        lead = float(np.max(np.abs(q1 - q0)))
+        v, a = scale_for_tcp(lead, G, H, speed, acceleration, self.tcp_speed_limit,
+                             self.tcp_acc_limit)  # fmt: skip
+        self._accept("move_j", tcp2base, v, a, G, H, lead, q=q1, requested_speed=speed)
+        if self.halted is not None:  # a halt while planning: nothing goes out
+            raise self._refuse("move_j", f"halted ({self.halted}): no further motion")
+        return self._motion("move_j", self._arm.move_j(q1, speed=v, acceleration=a))
 
     def move_l(self, flange2base: np.ndarray, *, speed: float, acceleration: float) -> MotionResult:
         s = self._cfg.speeds
         self._check_common("move_l", speed, acceleration, s.linear_m_s, s.linear_acc_m_s2)
         tcp2base = self._check_tcp("move_l", flange2base)
-        self._log.add(
-            "gate",
-            command="move_l",
-            verdict="accepted",
-            tcp=matrix_to_pose(tcp2base),
-            speed=speed,
-            acceleration=acceleration,
-        )
-        self.commands.append(
-            {"command": "move_l", "verdict": "accepted", "tcp": matrix_to_pose(tcp2base).tolist()}
-        )
-        res = self._arm.move_l(flange2base, speed=speed, acceleration=acceleration)
-        self._log.add(
-            "motion",
-            command="move_l",
-            completed=res.completed,
-            reason=res.reason,
-            duration_s=res.duration_s,
-        )
-        return res
+        T0 = self._arm.flange_pose()
+        P = self._linear_path_tcp(T0, np.asarray(flange2base, float))
+        self._check_path("move_l", P)
+        G, H = _path_bounds(P)
+        lead = float(np.linalg.norm(flange2base[:3, 3] - T0[:3, 3]))
+        v, a = scale_for_tcp(lead, G, H, speed, acceleration, self.tcp_speed_limit,
+                             self.tcp_acc_limit)  # fmt: skip
+        self._accept("move_l", tcp2base, v, a, G, H, lead, requested_speed=speed)
+        if self.halted is not None:
+            raise self._refuse("move_l", f"halted ({self.halted}): no further motion")
+        return self._motion("move_l", self._arm.move_l(flange2base, speed=v, acceleration=a))
 
     def move_l_tcp(
         self, tcp2base: np.ndarray, *, speed: float, acceleration: float

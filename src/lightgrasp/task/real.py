@@ -8,6 +8,15 @@ base to the start pose of the site map. ``--dry-run`` swaps in the dry-run devic
 a replay camera (``lightgrasp.hardware.dryrun``) and prints every command (UR poses and
 joints, gripper lines, base missions) without moving anything.
 
+Nothing moves before a person confirms: a run starts *disarmed*. Connecting reads
+only; :func:`plan_lines` says what the first motions will be; :func:`enable` (after the
+typed confirmation of ``pick`` / ``pack``, the console's "enable robot" control or the
+ROS node's enable service) sends the first command. :func:`prepare` and
+:func:`run_item` refuse a disarmed run (:class:`NotArmedError`). :func:`halt` is the
+real-robot halt: the gate latches (stopJ / stopL at once, every later arm command
+refused), the base is paused and its queue cleared, the run is disarmed;
+:func:`reset` clears the latch and leaves the run disarmed until :func:`enable`.
+
 Perception: a model perceiver when one is installed; until then (and for replay
 frames in any case) :class:`MaskFilePerceiver`, which reads the instance labels a
 replay frame ships. The simulator's oracle is never used on hardware.
@@ -21,7 +30,12 @@ from typing import Any
 
 import numpy as np
 
-from lightgrasp.errors import InputError, ModelNotInstalledError, PerceptionError
+from lightgrasp.errors import (
+    InputError,
+    LightgraspError,
+    ModelNotInstalledError,
+    PerceptionError,
+)
 from lightgrasp.hardware.protocols import Frame, HardwareError
 from lightgrasp.task import EventLog, ItemNotFoundError, ItemObservation
 from lightgrasp.task.outcomes import Outcome
@@ -96,9 +110,16 @@ class EchoLog(EventLog):
         return ev
 
 
+class NotArmedError(LightgraspError):
+    """A motion was asked of a run that is not enabled (or was halted since)."""
+
+
 @dataclass
 class RealRun:
-    """Everything one pick / pack session needs, built from the hardware YAML."""
+    """Everything one pick / pack session needs, built from the hardware YAML.
+
+    ``armed`` is False until :func:`enable`; a halt disarms it again.
+    """
 
     task: Any
     devices: Any
@@ -107,9 +128,83 @@ class RealRun:
     site: Any
     robot_cfg: Any
     catalogue: Any
+    hw: Any = None
+    armed: bool = False
 
     def close(self) -> None:
         self.devices.close()
+
+
+def enable(run: RealRun) -> None:
+    """Arm the run (the person confirmed): zero the UR's TCP (the first command sent).
+    NotArmedError while the gate is halted: :func:`reset` first."""
+    if run.task.arm.halted is not None:
+        raise NotArmedError(f"halted ({run.task.arm.halted}): reset before enabling")
+    arm_enable = getattr(run.devices.arm, "enable", None)
+    if arm_enable is not None and not getattr(run.devices.arm, "enabled", False):
+        arm_enable()
+    run.armed = True
+    run.log.add("armed", armed=True)
+
+
+def halt(run: RealRun, reason: str) -> None:
+    """Stop everything now, from any thread: stopJ / stopL, base paused + queue cleared,
+    every later command refused, the run disarmed."""
+    run.armed = False
+    run.task.arm.halt(reason)
+    try:
+        run.devices.base.stop()
+    finally:
+        run.log.add("armed", armed=False, reason=reason)
+
+
+def reset(run: RealRun) -> None:
+    """Clear a halt; the run stays disarmed until :func:`enable`."""
+    run.task.arm.reset()
+    dev_reset = getattr(run.devices.arm, "reset", None)
+    if dev_reset is not None:
+        dev_reset()
+    run.task.halted = None
+    run.armed = False
+    run.log.add("reset")
+
+
+def _require_armed(run: RealRun, what: str) -> None:
+    if not run.armed:
+        raise NotArmedError(f"{what}: the robot is not enabled (confirm / enable first)")
+
+
+def plan_lines(run: RealRun) -> list[str]:
+    """What enabling and preparing will do: the devices, the first motions, the speeds."""
+    from lightgrasp.kinematics import forward
+    from lightgrasp.task.gate import TCP_ACC_LIMIT_M_S2, TCP_SPEED_LIMIT_M_S
+
+    hw, d, s = run.hw, run.devices, run.robot_cfg.speeds
+    q_now = np.asarray(d.arm.joint_positions(), float)
+    q_obs = run.site.observe_q_array
+    dq = np.degrees(np.abs(q_obs - q_now))
+    gate = run.task.arm
+    v, a = gate.scaled_joint_speeds(q_now, q_obs, s.joint_rad_s, s.joint_acc_rad_s2)
+    p0 = forward(q_now, gate.model)[:3, 3]
+    p1 = forward(q_obs, gate.model)[:3, 3]
+    lines = [f"devices: {type(x).__name__}" for x in (d.arm, d.gripper, d.base, d.camera)]
+    if hw is not None:
+        lines = [
+            f"arm: UR at {hw.arm.host} (RTDE)",
+            f"gripper: Robotiq URCap at {hw.gripper.host}:{hw.gripper.port} (activation "
+            "sweeps the fingers, then opens)",
+            f"base: {'MiR at ' + hw.base.base_url if hw.base.enabled else 'none (fixed)'}",
+            f"camera: {hw.camera.type}",
+        ]
+    return lines + [
+        "first motion: moveJ from the current joints to the observe joints, largest joint "
+        f"change {dq.max():.1f} deg, flange {np.linalg.norm(p1 - p0):.3f} m away",
+        f"  at {v:.3f} rad/s, {a:.3f} rad/s^2 (scaled so the TCP stays under "
+        f"{TCP_SPEED_LIMIT_M_S} m/s, {TCP_ACC_LIMIT_M_S2} m/s^2)",
+        f"then: base to the start pose ({run.site.start.x:.2f}, {run.site.start.y:.2f}) m",
+        f"speeds: TCP <= {min(s.linear_m_s, TCP_SPEED_LIMIT_M_S)} m/s, "
+        f"<= {min(s.linear_acc_m_s2, TCP_ACC_LIMIT_M_S2)} m/s^2 on every move",
+    ]
 
 
 def confirm(prompt: str, *, stdin: Any = None, stream: Any = None) -> bool:
@@ -225,11 +320,12 @@ def build_run(
         log=log,
         item_masses_kg=catalogue.masses_kg(),
     )
-    return RealRun(task, devices, log, printer, site, robot_cfg, catalogue)
+    return RealRun(task, devices, log, printer, site, robot_cfg, catalogue, hw=hw, armed=dry_run)
 
 
 def prepare(run: RealRun) -> None:
     """Activate and open the gripper, arm to the observe joints, base to the start."""
+    _require_armed(run, "prepare")
     t, s = run.task, run.robot_cfg.speeds
     run.printer.note("-- prepare")
     activate = getattr(run.devices.gripper, "activate", None)
@@ -248,14 +344,14 @@ def prepare(run: RealRun) -> None:
 
 def run_item(run: RealRun, item: str) -> AttemptResult:
     """One attempt; a device error mid-task halts the robot and is a critical error."""
+    _require_armed(run, f"pick {item}")
     select = getattr(run.devices.camera, "select_item", None)
     if select is not None:
         select(item)  # a replay plays the frames recorded for this item
     try:
         return run.task.run_item(item)
     except HardwareError as exc:
-        run.task.arm.halt(f"hardware error: {exc}")
-        run.devices.base.stop()
+        halt(run, f"hardware error: {exc}")
         run.task.halted = Outcome.CRITICAL_ERROR
         run.log.add("outcome", item=item, outcome="critical_error", reason=str(exc))
         return AttemptResult(item=item, outcome=Outcome.CRITICAL_ERROR, reason=str(exc))
