@@ -164,7 +164,9 @@ def test_zed_without_the_sdk_says_how_to_get_it(monkeypatch: pytest.MonkeyPatch)
 
 
 def _fake_sl(h: int = 6, w: int = 8) -> types.SimpleNamespace:
-    """A stand-in for the SDK's ``pyzed.sl`` with the names the adapter uses."""
+    """A stand-in for the SDK's ``pyzed.sl`` with the names the adapter uses, behaving as
+    Stereolabs documents: every grab / retrieve returns an ERROR_CODE, and the right
+    camera's measures need ``InitParameters.enable_right_side_measure = True``."""
 
     class Mat:
         def __init__(self) -> None:
@@ -191,16 +193,21 @@ def _fake_sl(h: int = 6, w: int = 8) -> types.SimpleNamespace:
         def grab(self, runtime: object) -> str:
             return "SUCCESS"
 
-        def retrieve_image(self, mat: Mat, view: str) -> None:
+        def retrieve_image(self, mat: Mat, view: str) -> str:
             bgra = np.zeros((h, w, 4), np.uint8)
             bgra[..., 0], bgra[..., 2] = 10, 200  # B, R
             mat.data = bgra if view == "LEFT" else bgra // 2
+            return "SUCCESS"
 
-        def retrieve_measure(self, mat: Mat, measure: str) -> None:
+        def retrieve_measure(self, mat: Mat, measure: str) -> str:
+            right_ok = getattr(Camera.opened_with, "enable_right_side_measure", False)
+            if measure == "XYZRGBA_RIGHT" and not right_ok:
+                return "INVALID_FUNCTION_PARAMETERS"
             xyz = np.zeros((h, w, 4), np.float32)
             xyz[..., 2] = 1.25 if measure == "XYZRGBA" else 1.5
             xyz[0, 0, 2] = np.nan
             mat.data = xyz
+            return "SUCCESS"
 
         def close(self) -> None:
             pass
@@ -230,12 +237,30 @@ def test_zed_adapter_over_a_stand_in_sdk(monkeypatch: pytest.MonkeyPatch) -> Non
     assert cam.available("left") and cam.available("right")
     init = sl.Camera.opened_with
     assert init.coordinate_system == "IMAGE" and init.coordinate_units == "METER"
+    assert init.enable_right_side_measure is True
     left, right = cam.capture("left"), cam.capture("right")
     assert left.rgb.shape == (6, 8, 3) and tuple(left.rgb[1, 1]) == (200, 0, 10)  # RGB
     assert left.depth[1, 1] == 1.25 and np.isnan(left.depth[0, 0])
     assert right.depth[1, 1] == 1.5
     assert left.intrinsics.fx == 100.0 and cam.describe()["serial"] == 12345
     np.testing.assert_allclose(right.cam2flange, c2f["right"])
+
+
+def test_zed_non_success_codes_are_errors(monkeypatch: pytest.MonkeyPatch) -> None:
+    sl = _fake_sl()
+    monkeypatch.setitem(sys.modules, "pyzed", types.SimpleNamespace(sl=sl))
+    monkeypatch.setitem(sys.modules, "pyzed.sl", sl)
+    c2f = {s: tool2camera(ROBOT, s) for s in ("left", "right")}
+    cam = ZedCamera(cam2flange=c2f)
+    cam.open()
+    sl.Camera.opened_with.enable_right_side_measure = False  # as if never set
+    with pytest.raises(CameraUnavailableError, match="retrieve_measure failed .right.: INVALID"):
+        cam.capture("right")
+    cam._cam.grab = lambda rt: "CAMERA_NOT_DETECTED"
+    with pytest.raises(CameraUnavailableError, match="grab failed .left.: CAMERA_NOT_DETECTED"):
+        cam.capture("left")
+    no_right = ZedCamera(cam2flange=c2f, right_side=False)
+    assert not no_right.available("right")
 
 
 def test_realsense_missing_bag_is_unavailable(tmp_path: Path) -> None:

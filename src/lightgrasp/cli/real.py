@@ -13,7 +13,17 @@ from pathlib import Path
 
 from lightgrasp.task.outcomes import Outcome
 from lightgrasp.task.pick import AttemptResult
-from lightgrasp.task.real import build_run, prepare, read_order, result_summary, run_item
+from lightgrasp.task.real import (
+    build_run,
+    confirm,
+    enable,
+    halt,
+    plan_lines,
+    prepare,
+    read_order,
+    result_summary,
+    run_item,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -34,6 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                 "--order", type=Path, required=True, help="YAML / JSON list of items, or one a line"
             )
         p.add_argument("--dry-run", action="store_true", help="plan and print, move nothing")
+        p.add_argument("--yes", action="store_true", help="do not ask for the typed 'yes' "
+                       "before the robot moves (the plan is still printed)")  # fmt: skip
         p.add_argument("--replay", type=Path, default=None, help="replay folder for the camera")
         p.add_argument(
             "--perception",
@@ -63,12 +75,23 @@ def run(args: argparse.Namespace) -> int:
         session.catalogue.get(item)  # unknown names -> InputError before anything moves
     results: list[AttemptResult] = []
     try:
-        prepare(session)
-        for item in items:
-            res = run_item(session, item)
-            results.append(res)
-            if session.task.halted is not None:
-                break
+        if not args.dry_run:
+            for line in plan_lines(session):
+                print(f"plan: {line}", file=stream, flush=True)
+            if not args.yes and not confirm("type 'yes' to enable the robot: ", stream=stream):
+                print("not confirmed: nothing was sent to the robot", file=stream, flush=True)
+                return 1
+            enable(session)
+        try:
+            prepare(session)
+            for item in items:
+                res = run_item(session, item)
+                results.append(res)
+                if session.task.halted is not None:
+                    break
+        except KeyboardInterrupt:
+            halt(session, "Ctrl-C")
+            raise
     finally:
         session.close()
         if args.log is not None:

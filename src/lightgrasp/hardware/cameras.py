@@ -111,7 +111,9 @@ class ZedCamera:
         depth_mode: str = "NEURAL",
         fps: int = 30,
         depth_range: tuple[float, float] = (0.3, 20.0),
+        right_side: bool = True,
     ) -> None:
+        self.right_side = bool(right_side)  # enable_right_side_measure (XYZRGBA_RIGHT)
         self._cam2flange = {
             s: check_transform(cam2flange[s], name=f"{s} cam2flange") for s in _SIDES
         }
@@ -160,6 +162,8 @@ class ZedCamera:
         init.camera_fps = self.fps
         init.depth_minimum_distance = float(self.depth_range[0])
         init.depth_maximum_distance = float(self.depth_range[1])
+        # the right camera's measures (XYZRGBA_RIGHT, DEPTH_RIGHT) exist only with this set
+        init.enable_right_side_measure = self.right_side
         if self.serial:
             init.set_from_serial_number(self.serial)
         cam = sl.Camera()
@@ -180,23 +184,31 @@ class ZedCamera:
 
     def available(self, side: Side) -> bool:
         _check_side(side)
+        if side == "right" and not self.right_side:
+            return False
         try:
             self.open()
         except CameraUnavailableError:
             return False
         return True
 
+    def _ok(self, err: Any, what: str, side: str) -> None:
+        """Every grab / retrieve returns an ERROR_CODE: anything but SUCCESS is a fault."""
+        if err != self._sl.ERROR_CODE.SUCCESS:
+            raise CameraUnavailableError(f"zed: {what} failed ({side}): {err}")
+
     def capture(self, side: Side = "left") -> Frame:
         side = _check_side(side)
+        if side == "right" and not self.right_side:
+            raise CameraUnavailableError("zed: the right side measure is not enabled")
         self.open()
         sl, cam = self._sl, self._cam
-        if cam.grab(sl.RuntimeParameters()) != sl.ERROR_CODE.SUCCESS:
-            raise CameraUnavailableError(f"zed: grab failed ({side})")
+        self._ok(cam.grab(sl.RuntimeParameters()), "grab", side)
         image, cloud = sl.Mat(), sl.Mat()
         view = sl.VIEW.LEFT if side == "left" else sl.VIEW.RIGHT
         measure = sl.MEASURE.XYZRGBA if side == "left" else sl.MEASURE.XYZRGBA_RIGHT
-        cam.retrieve_image(image, view)
-        cam.retrieve_measure(cloud, measure)
+        self._ok(cam.retrieve_image(image, view), "retrieve_image", side)
+        self._ok(cam.retrieve_measure(cloud, measure), "retrieve_measure", side)
         bgra = np.asarray(image.get_data())
         rgb = np.ascontiguousarray(bgra[:, :, 2::-1])  # BGRA -> RGB
         depth = planar_depth_from_xyz(np.asarray(cloud.get_data()), self.depth_range)

@@ -110,6 +110,7 @@ def make_camera(
         fps=c.realsense_fps,
         bag=c.realsense_bag,
         timeout_s=c.timeout_s,
+        depth_range=robot_cfg.camera.depth_range_m,
     )
 
 

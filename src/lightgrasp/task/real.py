@@ -307,6 +307,7 @@ def build_run(
         devices = build_devices(hw, robot_cfg, model, start=site.start, printer=printer)
     log = EchoLog(printer)
     gated = GatedArm(devices.arm, robot_cfg, model, log)
+    gated.on_halt.append(lambda reason: devices.base.stop())  # every halt pauses the base
     task = PickAndPlace(
         arm=gated,
         gripper=devices.gripper,
