@@ -198,3 +198,60 @@ def test_probe_only_reads(server) -> None:
     assert {m for m, _ in server.emulator.requests} == {"GET"}
     server.emulator.mission_guid = "other"
     assert probe(_cfg(server.port))["move_mission"] == "MISSING"
+
+
+def test_a_paused_mission_stays_paused_and_is_noticed_at_once(server) -> None:
+    emu = server.emulator
+    emu.drive_s = 5.0
+    base = MiRBase.connect(_cfg(server.port, move_timeout_s=10.0))
+    import threading
+
+    def pause_it() -> None:
+        emu.state_id = 4  # someone pressed pause on the MiR's own interface
+
+    threading.Timer(0.1, pause_it).start()
+    t0 = time.monotonic()
+    res = base.move_to(BasePose(1.0, 0.0, 0.0))
+    assert (res.completed, res.reason) == (False, "paused")
+    assert time.monotonic() - t0 < 1.0  # not the move timeout
+    assert emu.state_id == 4 and all(e["state"] == "Aborted" for e in emu.queue.values())
+    base.close()
+
+
+def test_a_mission_ahead_of_ours_refuses_the_move(server) -> None:
+    emu = server.emulator
+    emu.queue[1] = {"id": 1, "mission_id": "other", "state": "Pending", "params": {}, "t0": 0.0}
+    emu.state_id = 4  # paused with someone else's mission waiting
+    base = MiRBase.connect(_cfg(server.port))
+    emu.state_id = 3
+    emu.drive_s = 5.0
+    res = base.move_to(BasePose(1.0, 0.0, 0.0))
+    assert res.reason in ("queue_busy",) and ("POST", "mission_queue") not in emu.requests
+    base.close()
+
+
+def test_lost_connection_mid_mission_pauses_the_base_when_it_answers_again(server) -> None:
+    emu = server.emulator
+    emu.drive_s = 5.0
+    base = MiRBase.connect(_cfg(server.port, move_timeout_s=10.0))
+    import threading
+
+    threading.Timer(0.1, lambda: setattr(emu, "drop_requests", 3)).start()
+    res = base.move_to(BasePose(1.0, 0.0, 0.0))
+    assert (res.completed, res.reason) == (False, "connection_lost")
+    assert emu.state_id == 4  # the pause went through on a retry
+    assert not [e for e in emu.queue.values() if e["state"] in ("Pending", "Executing")]
+    base.close()
+
+
+def test_estop_during_a_mission_stops_and_reports(server) -> None:
+    emu = server.emulator
+    emu.drive_s = 5.0
+    base = MiRBase.connect(_cfg(server.port, move_timeout_s=10.0))
+    import threading
+
+    threading.Timer(0.1, lambda: setattr(emu, "estop", True)).start()
+    res = base.move_to(BasePose(1.0, 0.0, 0.0))
+    assert (res.completed, res.reason) == (False, "emergency_stop")
+    assert "Emergency stop" in base.errors()[0]
+    base.close()

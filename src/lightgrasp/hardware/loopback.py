@@ -195,10 +195,18 @@ class _RobotiqTCPServer(socketserver.ThreadingTCPServer):
 class MiREmulator:
     """A MiR100's REST state: pose (orientation in degrees), state, battery, queue.
 
+    The state machine of the MiR REST API v2.0.0: ``PUT status {"state_id": 4}``
+    pauses the robot and an executing mission stays "Executing" without progressing
+    until ``{"state_id": 3}``; ``DELETE mission_queue`` aborts every Pending /
+    Executing entry; ``estop`` puts the robot in state 10 "EmergencyStop" with an error
+    in ``errors`` and the mission does not progress (releasing it leaves the robot
+    paused); one mission executes at a time, in queue order (``GET mission_queue``
+    lists them).
+
     ``mode``: "ok", "malformed" (non-JSON bodies), "silent" (replies after
     ``silent_s``), "drop" (closes the connection without a reply), "abort" (missions
-    end "Aborted"). ``estop`` puts the robot in state 10; ``drive_s`` is how long a
-    mission executes.
+    end "Aborted"). ``drop_requests`` drops that many next requests, then answers
+    again. ``drive_s`` is how long a mission executes.
     """
 
     user: str = "distributor"
@@ -214,6 +222,7 @@ class MiREmulator:
     mode: str = "ok"
     silent_s: float = 2.0
     estop: bool = False
+    drop_requests: int = 0
     queue: dict[int, dict[str, Any]] = field(default_factory=dict)
     requests: list[tuple[str, str]] = field(default_factory=list)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -225,11 +234,17 @@ class MiREmulator:
         for entry in self.queue.values():
             if entry["state"] in ("Done", "Aborted"):
                 continue
-            if self.estop or self.mode == "abort":
+            if self.mode == "abort":
                 entry["state"] = "Aborted"
                 continue
-            if self.state_id != 3:
-                continue
+            if self.estop:
+                self.state_id = 4  # after the e-stop is released the robot is paused
+            if self.estop or self.state_id != 3:
+                if entry["state"] == "Executing":
+                    entry["t0"] += now - entry.get("t_seen", now)  # no progress while paused
+                    entry["t_seen"] = now
+                break
+            entry["t_seen"] = now
             if entry["state"] == "Pending":
                 entry["state"], entry["t0"] = "Executing", now
             if entry["state"] == "Executing" and now - entry["t0"] >= self.drive_s:
@@ -246,7 +261,8 @@ class MiREmulator:
             "state_id": sid,
             "state_text": self.STATES.get(sid, "Unknown"),
             "battery_percentage": self.battery,
-            "errors": list(self.errors),
+            "errors": list(self.errors)
+            + ([{"code": 10, "description": "Emergency stop"}] if self.estop else []),
             "mission_text": "",
         }
 
@@ -269,6 +285,10 @@ class MiREmulator:
                 return 200, [{"guid": self.mission_guid, "name": "lightgrasp move to"}]
             if route == ["positions"] and method == "GET":
                 return 200, []
+            if route == ["mission_queue"] and method == "GET":
+                return 200, [{"id": e["id"], "state": e["state"],
+                              "url": f"/v2.0.0/mission_queue/{e['id']}"}
+                             for e in self.queue.values()]  # fmt: skip
             if route == ["mission_queue"] and method == "POST":
                 return self._queue(body)
             if route == ["mission_queue"] and method == "DELETE":
@@ -280,7 +300,8 @@ class MiREmulator:
                 entry = self.queue.get(int(route[1])) if route[1].isdigit() else None
                 if entry is None:
                     return 404, {"error_human": "no such queue entry"}
-                return 200, {k: v for k, v in entry.items() if k not in ("t0", "params")}
+                hidden = ("t0", "params", "t_seen")
+                return 200, {k: v for k, v in entry.items() if k not in hidden}
             return 404, {"error_human": f"no route {method} {path}"}
 
     def _queue(self, body: Any) -> tuple[int, Any]:
@@ -311,7 +332,10 @@ class _MiRHandler(BaseHTTPRequestHandler):
         prefix = "/api/v2.0.0/"
         length = int(self.headers.get("Content-Length") or 0)
         raw = self.rfile.read(length) if length else b""
-        if emu.mode == "drop":
+        dropped = emu.drop_requests > 0
+        if dropped:
+            emu.drop_requests -= 1
+        if emu.mode == "drop" or dropped:
             self.close_connection = True
             self.connection.close()
             return

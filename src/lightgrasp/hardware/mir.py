@@ -12,7 +12,12 @@ Headers: ``Authorization: Basic base64(user + ":" + sha256_hex(password))``,
   Orientation are mission variables; GUID and variable ids in the hardware YAML).
 - ``GET mission_queue/{id}``: polled until ``state`` is "Done" (or "Aborted" /
   "Failed"), with the status checked on every poll for an emergency stop or an error.
-- ``PUT status {"state_id": 4}`` (pause) and ``DELETE mission_queue`` to stop.
+- ``PUT status {"state_id": 4}`` (pause) and ``DELETE mission_queue`` to stop: on
+  every halt, critical error and lost connection, retried ``STOP_RETRIES`` times
+  (a MiR that cannot be reached keeps driving its mission otherwise).
+- ``GET mission_queue``: before a move, a mission of someone else's still Pending or
+  Executing refuses it ("queue_busy"); while ours runs, the robot's state is watched
+  on every poll: paused ("paused", at once, not at the timeout), error, e-stop.
 
 Reads raise :class:`HardwareError` (:class:`MiRConnectionError` when the robot cannot
 be reached); ``move_to`` reports failures as ``MotionResult(False, reason)`` with reason
@@ -35,6 +40,8 @@ from lightgrasp.hardware.protocols import BasePose, HardwareError, MotionResult
 
 STATE_READY, STATE_PAUSE, STATE_ESTOP, STATE_ERROR = 3, 4, 10, 12
 _FAILED = ("Aborted", "Failed", "Cancelled", "Error")
+_ACTIVE = ("Pending", "Executing")
+STOP_RETRIES = 5
 
 
 class MiRConnectionError(HardwareError):
@@ -181,6 +188,12 @@ class MiRClient:
     def clear_queue(self) -> None:
         self.request("DELETE", "mission_queue")
 
+    def queue(self) -> list[dict[str, Any]]:
+        data = self.request("GET", "mission_queue")
+        if not isinstance(data, list):
+            raise HardwareError("mir: malformed reply to GET mission_queue (not a list)")
+        return [e for e in data if isinstance(e, dict)]
+
     def close(self) -> None:
         self._client.close()
 
@@ -225,13 +238,23 @@ class MiRBase:
     def resume(self) -> None:
         self.client.set_state(STATE_READY)
 
-    def stop(self) -> None:
-        """Pause the robot and clear the mission queue (best effort)."""
-        for call in (self.pause, self.client.clear_queue):
-            try:
-                call()
-            except HardwareError:
-                pass
+    def stop(self) -> bool:
+        """Pause the robot and clear the mission queue, each retried up to
+        ``STOP_RETRIES`` times (``poll_s`` apart); True when both went through."""
+        done = {"pause": False, "clear": False}
+        for attempt in range(STOP_RETRIES):
+            for name, call in (("pause", self.pause), ("clear", self.client.clear_queue)):
+                if done[name]:
+                    continue
+                try:
+                    call()
+                    done[name] = True
+                except HardwareError:
+                    pass
+            if all(done.values()):
+                return True
+            self._sleep(min(self.cfg.poll_s, 0.2) * (attempt + 1))
+        return False
 
     def move_to(self, goal: BasePose) -> MotionResult:
         vals = (goal.x, goal.y, goal.yaw)
@@ -241,6 +264,7 @@ class MiRBase:
         try:
             return self._move(goal, t0)
         except MiRConnectionError:
+            self.stop()  # a mission may still be driving: pause it as soon as it answers
             return MotionResult(False, "connection_lost", time.monotonic() - t0)
         except HardwareError:
             self.stop()
@@ -259,6 +283,8 @@ class MiRBase:
         why = self._blocked(self.client.status())
         if why is not None:
             return MotionResult(False, why, 0.0)
+        if any(e.get("state") in _ACTIVE for e in self.client.queue()):
+            return MotionResult(False, "queue_busy", 0.0)  # another mission would run first
         payload = mission_payload(goal, self.cfg)
         if self.echo is not None:
             self.echo(f"POST mission_queue {payload}")
@@ -272,7 +298,7 @@ class MiRBase:
             if state in _FAILED:
                 reason = why if why in ("emergency_stop", "base_error") else "mission_aborted"
                 return MotionResult(False, reason, time.monotonic() - t0)
-            if why in ("emergency_stop", "base_error"):
+            if why is not None:  # paused (stays paused), error, e-stop: noticed at once
                 self.stop()
                 return MotionResult(False, why, time.monotonic() - t0)
             if time.monotonic() > deadline:
