@@ -24,7 +24,6 @@ from lightgrasp.hardware.robotiq import (
     width_mm_from_pos,
 )
 
-
 CAL = RobotiqCalibration(pos_open=0, pos_closed=228, stroke_mm=85.0)  # a measured 2F-85
 
 

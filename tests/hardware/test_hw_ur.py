@@ -231,8 +231,9 @@ def _ifaces() -> tuple[Any, Any]:
 
     ctl = rtde_double.CONTROLLERS["127.0.0.1"]
     was, ctl.connected = ctl.connected, True
-    out = rtde_double.RTDEControlInterface("127.0.0.1"), rtde_double.RTDEReceiveInterface(
-        "127.0.0.1"
+    out = (
+        rtde_double.RTDEControlInterface("127.0.0.1"),
+        rtde_double.RTDEReceiveInterface("127.0.0.1"),
     )
     ctl.connected = was
     return out
@@ -254,8 +255,12 @@ def test_a_failed_control_connection_closes_the_receive_interface(monkeypatch) -
     def no_control(*a: Any) -> None:
         raise RuntimeError("Could not connect to: 127.0.0.1 at 30004")
 
-    monkeypatch.setitem(sys.modules, "rtde_receive", types.SimpleNamespace(RTDEReceiveInterface=Recv))
-    monkeypatch.setitem(sys.modules, "rtde_control", types.SimpleNamespace(RTDEControlInterface=no_control))
+    monkeypatch.setitem(
+        sys.modules, "rtde_receive", types.SimpleNamespace(RTDEReceiveInterface=Recv)
+    )
+    monkeypatch.setitem(
+        sys.modules, "rtde_control", types.SimpleNamespace(RTDEControlInterface=no_control)
+    )
     with pytest.raises(HardwareError, match="Could not connect"):
         URArm.connect(UR_CFG, MODEL)
     assert closed == ["receive"]

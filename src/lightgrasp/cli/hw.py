@@ -51,6 +51,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     cal.add_argument("--yes", action="store_true", help="do not ask before moving the fingers")
     cal.add_argument("--no-write", action="store_true", help="measure and print only")
     cal.set_defaults(func=run_calibrate)
+    faults = hsub.add_parser(
+        "faults",
+        help="real-path fault campaign on the device doubles (nothing real moves)",
+        description="Run the real drivers and task against the UR / Robotiq / MiR "
+        "doubles with a fault injected mid-pick (STOP mid moveJ / moveL, each device's "
+        "connection dropped, gripper fault, MiR e-stop, UR protective and safeguard "
+        "stop) and print whether each ended halted, arm stopped, base paused, with no "
+        "command after the halt. Exit 0 when every case passes.",
+    )
+    faults.add_argument("--case", action="append", default=None, help="run only this case")
+    faults.add_argument("--latency-runs", type=int, default=0,
+                        help="also measure STOP -> stopJ/stopL over this many runs")  # fmt: skip
+    faults.set_defaults(func=run_faults)
     hw.set_defaults(func=lambda args: _no_subcommand(hw))
 
 
@@ -171,3 +184,29 @@ def run_calibrate(args: argparse.Namespace) -> int:
         write_gripper_calibration(Path(path), cal.pos_open, cal.pos_closed)
         print(f"wrote gripper.calibration to {path}")
     return 0
+
+
+def run_faults(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from lightgrasp.bench.realpath import CASES, campaign, stop_latency, table
+
+    cases = tuple(args.case) if args.case else CASES
+    bad = [c for c in cases if c not in CASES]
+    if bad:
+        raise InputError(f"--case must be one of {', '.join(CASES)}; got {bad[0]!r}")
+    if args.latency_runs < 0:
+        raise InputError(f"--latency-runs must be >= 0, got {args.latency_runs}")
+    results = campaign(cases)
+    print(table(results))
+    ok = all(r.ok for r in results)
+    print(f"{sum(r.ok for r in results)} of {len(results)} cases ended halted, arm stopped, "
+          "base paused, 0 commands after the halt")  # fmt: skip
+    if args.latency_runs:
+        lat = np.asarray(stop_latency(args.latency_runs)) * 1000.0
+        print(
+            f"STOP -> stopJ/stopL sent: {len(lat)} runs, median {np.median(lat):.2f} ms, "
+            f"p99 {np.percentile(lat, 99):.2f} ms, max {lat.max():.2f} ms"
+        )
+        ok = ok and float(np.percentile(lat, 99)) < 50.0
+    return 0 if ok else 1

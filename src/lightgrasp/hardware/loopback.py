@@ -70,6 +70,7 @@ class RobotiqEmulator:
     atr: int = 0
     flt: int = 0
     requests: list[str] = field(default_factory=list)
+    move_times: list[float] = field(default_factory=list)  # monotonic, each motion started
     _t_move: float = 0.0
     _start_pos: int = 0
     _t_act: float = 0.0
@@ -140,6 +141,7 @@ class RobotiqEmulator:
             if self.gto:
                 self.pre = vals.get("POS", self.pre)
             self._t_move = time.monotonic()
+            self.move_times.append(self._t_move)
         return "ack"
 
     def _get(self, var: str) -> str:
@@ -225,6 +227,7 @@ class MiREmulator:
     drop_requests: int = 0
     queue: dict[int, dict[str, Any]] = field(default_factory=dict)
     requests: list[tuple[str, str]] = field(default_factory=list)
+    post_times: list[tuple[float, str]] = field(default_factory=list)  # missions queued
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     STATES = {3: "Ready", 4: "Pause", 5: "Executing", 10: "EmergencyStop", 12: "Error"}
@@ -290,6 +293,7 @@ class MiREmulator:
                               "url": f"/v2.0.0/mission_queue/{e['id']}"}
                              for e in self.queue.values()]  # fmt: skip
             if route == ["mission_queue"] and method == "POST":
+                self.post_times.append((time.monotonic(), path))
                 return self._queue(body)
             if route == ["mission_queue"] and method == "DELETE":
                 for e in self.queue.values():

@@ -149,7 +149,7 @@ class FakeController:
             return 0 if self.moving() else -1 - (self._ops % 2)
 
     def inject(self, fault: str) -> None:
-        """"protective_stop", "safeguard_stop", "emergency_stop", "violation", "fault"
+        """ "protective_stop", "safeguard_stop", "emergency_stop", "violation", "fault"
         (the arm stops where it is), "reduced", "disconnect", or "clear"."""
         with self._lock:
             if fault == "disconnect":
@@ -328,9 +328,7 @@ class RTDEReceiveInterface:  # noqa: D101 - ur_rtde's name
 
 
 @contextmanager
-def install(
-    controller: FakeController, host: str = "127.0.0.1"
-) -> Iterator[FakeController]:
+def install(controller: FakeController, host: str = "127.0.0.1") -> Iterator[FakeController]:
     """Register ``controller`` at ``host`` and make ``import rtde_control`` /
     ``import rtde_receive`` give this module's stand-ins until the block ends."""
     import sys

@@ -128,7 +128,9 @@ class URArm:
         """Zero the controller's TCP (``setTcp([0]*6)``): the first command a run sends,
         after the person confirmed. HardwareError when refused or the link failed."""
         if self.echo is not None:
-            self.echo("rtde_c.setTcp([0, 0, 0, 0, 0, 0])   # moveL / getActualTCPPose in flange poses")
+            self.echo(
+                "rtde_c.setTcp([0, 0, 0, 0, 0, 0])   # moveL / getActualTCPPose in flange poses"
+            )
         try:
             ok = self._c.setTcp(ZERO_TCP)
         except RuntimeError as exc:

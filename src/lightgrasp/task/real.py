@@ -136,13 +136,17 @@ class RealRun:
 
 
 def enable(run: RealRun) -> None:
-    """Arm the run (the person confirmed): zero the UR's TCP (the first command sent).
+    """Arm the run (the person confirmed): zero the UR's TCP (the first command sent)
+    and set the MiR Ready (a halt leaves it paused).
     NotArmedError while the gate is halted: :func:`reset` first."""
     if run.task.arm.halted is not None:
         raise NotArmedError(f"halted ({run.task.arm.halted}): reset before enabling")
     arm_enable = getattr(run.devices.arm, "enable", None)
     if arm_enable is not None and not getattr(run.devices.arm, "enabled", False):
         arm_enable()
+    resume = getattr(run.devices.base, "resume", None)  # a halt left the MiR paused
+    if resume is not None:
+        resume()
     run.armed = True
     run.log.add("armed", armed=True)
 
@@ -265,8 +269,12 @@ def build_run(
     replay: str | Path | None = None,
     stream: Any = None,
     perception: str | None = None,
+    camera: Any = None,
 ) -> RealRun:
-    """Load the configs, build the devices (real or dry run) and the task on top."""
+    """Load the configs, build the devices (real or dry run) and the task on top.
+
+    ``camera`` replaces the configured camera of a real run (the real-path fault
+    campaign runs the real drivers against device doubles over recorded frames)."""
     from lightgrasp.config.hardware import load_hardware_config
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.config.robot import load_robot_config
@@ -305,6 +313,8 @@ def build_run(
                 "images: use --dry-run (or a live camera)"
             )
         devices = build_devices(hw, robot_cfg, model, start=site.start, printer=printer)
+        if camera is not None:
+            devices.camera = camera
     log = EchoLog(printer)
     gated = GatedArm(devices.arm, robot_cfg, model, log)
     gated.on_halt.append(lambda reason: devices.base.stop())  # every halt pauses the base
