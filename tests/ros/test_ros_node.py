@@ -17,6 +17,7 @@ import subprocess
 import sys
 import uuid
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -95,6 +96,8 @@ def test_node_publishes_and_serves_pick_in_a_loopback_namespace() -> None:
     np.testing.assert_allclose(res["pose_xyz"], res["grasp_xyz"], atol=1e-9)
     assert res["image"] == [376, 672, "rgb8"]
     assert {"ready", "state", "grasp", "outcome"} <= set(res["status_events"])
+    assert res["refused_before_enable"] and res["refused_quiet"]  # motion only after enable
+    assert res["stop"] and res["after_stop"] is False
 
 
 # ----------------------------------------------------------------------------- scenario
@@ -115,24 +118,38 @@ def _scenario() -> int:
     from std_srvs.srv import Trigger
 
     from lightgrasp.ros.node import make_node
-    from lightgrasp.task.real import annotated_image, build_run, prepare, run_item
+    from lightgrasp.task.real import annotated_image, build_run, enable, halt, prepare, run_item
 
     rclpy.init()
     run = build_run(None, dry_run=True, perception="mask_files", stream=io.StringIO())
-    node = make_node(lambda it: run_item(run, it), annotated_image, item="soup_can")
+    run.armed = False
+
+    def do_enable() -> None:
+        enable(run)
+        prepare(run)
+
+    node = make_node(
+        lambda it: run_item(run, it),
+        annotated_image,
+        item="soup_can",
+        enable=do_enable,
+        stop=lambda: halt(run, "ROS stop service"),
+        armed=lambda: run.armed,
+    )
     run.log.listeners.append(
         lambda ev: (
             ev["kind"] in ("state", "grasp", "outcome")
             and node.publish_status(ev["kind"], state=ev.get("state", ""))
         )
     )
-    prepare(run)
     got: dict[str, list] = {"pose": [], "image": [], "status": []}
     client = Node("lightgrasp_test_client")
     client.create_subscription(PoseStamped, "/lightgrasp/grasp_pose", got["pose"].append, 10)
     client.create_subscription(Image, "/lightgrasp/annotated_image", got["image"].append, 2)
     client.create_subscription(String, "/lightgrasp/status", got["status"].append, 50)
     srv = client.create_client(Trigger, "/lightgrasp/pick")
+    enable_srv = client.create_client(Trigger, "/lightgrasp/enable")
+    stop_srv = client.create_client(Trigger, "/lightgrasp/stop")
     ex = MultiThreadedExecutor()
     ex.add_node(node)
     ex.add_node(client)
@@ -145,6 +162,18 @@ def _scenario() -> int:
         time.sleep(0.05)
     time.sleep(0.5)  # let the subscriptions match before the pick publishes
     node.publish_status("ready", dry_run=True)
+
+    def call(cli: Any) -> Any:
+        fut = cli.call_async(Trigger.Request())
+        while not fut.done() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        return fut.result()
+
+    n_cmds = len(run.printer.lines)
+    refused = call(srv)  # before ~/enable: refused, nothing sent
+    refused_quiet = len(run.printer.lines) == n_cmds
+    if not call(enable_srv).success:
+        raise SystemExit("enable failed")
     future = srv.call_async(Trigger.Request())
     while not future.done() and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -153,6 +182,8 @@ def _scenario() -> int:
     time.sleep(0.3)
     resp = future.result()
     summary = json.loads(resp.message)
+    stopped = call(stop_srv)
+    after_stop = call(srv)
     pose = got["pose"][0] if got["pose"] else None
     image = got["image"][0] if got["image"] else None
     result = {
@@ -170,6 +201,10 @@ def _scenario() -> int:
         else None,  # fmt: skip
         "image": [image.height, image.width, image.encoding] if image else None,
         "status_events": sorted({json.loads(m.data)["event"] for m in got["status"]}),
+        "refused_before_enable": (not refused.success) and "not enabled" in refused.message,
+        "refused_quiet": refused_quiet,
+        "stop": bool(stopped.success) and run.task.arm.halted is not None,
+        "after_stop": after_stop.success,
     }
     # stop the executor and wait for its thread before tearing rclpy down: a spinner
     # still inside the C++ executor at interpreter exit aborts the process ("terminate

@@ -2,9 +2,17 @@
 
 Interfaces (relative to the node, i.e. ``/lightgrasp/...``):
 
+- service ``~/enable`` (``std_srvs/srv/Trigger``): arms the robot (the node starts
+  disarmed: no motion, not even the gripper's activation, before this call), then
+  prepares it (gripper activated and opened, arm to the observe joints, base to the
+  start pose);
+- service ``~/stop`` (Trigger): halts at once, from its own thread even while a pick
+  runs: stopJ / stopL, the MiR paused and its queue cleared, every later command
+  refused; ``~/reset`` (Trigger) clears the halt and leaves the robot disarmed;
 - service ``~/pick`` (``std_srvs/srv/Trigger``): runs one pick of the item named by the
   node parameter ``item`` (``ros2 param set /lightgrasp item soup_can``); the response's
-  ``success`` is "delivered", its ``message`` the result as JSON;
+  ``success`` is "delivered", its ``message`` the result as JSON; refused while the
+  robot is not enabled;
 - ``~/grasp_pose`` (``geometry_msgs/msg/PoseStamped``, ``frame_id`` "base" = the UR
   base frame): the planned TCP grasp pose of each attempt;
 - ``~/annotated_image`` (``sensor_msgs/msg/Image``, rgb8): the near view with the mask
@@ -36,12 +44,20 @@ def make_node(
     *,
     item: str = "",
     name: str = "lightgrasp",
+    enable: Callable[[], None] | None = None,
+    stop: Callable[[], None] | None = None,
+    reset: Callable[[], None] | None = None,
+    armed: Callable[[], bool] = lambda: True,
 ) -> Any:
     """The rclpy node around ``pick(item) -> AttemptResult`` (rclpy must be initialised).
 
+    ``enable`` / ``stop`` / ``reset`` back the services of the same names; ``armed()``
+    says whether a pick may move the robot. Every service is in a reentrant callback
+    group: with a multi-threaded executor ``~/stop`` runs while ``~/pick`` does.
     Returns the node; its ``publish_status(event, **fields)`` method feeds ``~/status``.
     """
     from geometry_msgs.msg import PoseStamped
+    from rclpy.callback_groups import ReentrantCallbackGroup
     from rclpy.node import Node
     from sensor_msgs.msg import Image
     from std_msgs.msg import String
@@ -56,15 +72,36 @@ def make_node(
             self.pose_pub = self.create_publisher(PoseStamped, "~/grasp_pose", 10)
             self.image_pub = self.create_publisher(Image, "~/annotated_image", 2)
             self.status_pub = self.create_publisher(String, "~/status", 50)
-            self.create_service(Trigger, "~/pick", self._on_pick)
+            group = ReentrantCallbackGroup()
+            self.create_service(Trigger, "~/pick", self._on_pick, callback_group=group)
+            for srv, fn in (("enable", enable), ("stop", stop), ("reset", reset)):
+                if fn is not None:
+                    self.create_service(Trigger, f"~/{srv}", self._action(srv, fn),
+                                        callback_group=group)  # fmt: skip
 
         def publish_status(self, event: str, **fields: Any) -> None:
             self.status_pub.publish(String(data=status_json(event=event, **fields)))
+
+        def _action(self, what: str, fn: Callable[[], None]) -> Callable[[Any, Any], Any]:
+            def serve(request: Any, response: Any) -> Any:
+                try:
+                    fn()
+                    response.success, response.message = True, what
+                except Exception as exc:  # noqa: BLE001 - answered, never raised into rclpy
+                    response.success, response.message = False, f"{what} failed: {exc}"
+                self.publish_status(what, success=bool(response.success))
+                return response
+
+            return serve
 
         def _on_pick(self, request: Any, response: Any) -> Any:
             wanted = str(self.get_parameter("item").value or "")
             if not wanted:
                 response.success, response.message = False, "set the 'item' parameter first"
+                return response
+            if not armed():
+                response.success = False
+                response.message = "the robot is not enabled: call ~/enable first"
                 return response
             res = pick(wanted)
             if res.grasp is not None:
@@ -105,13 +142,29 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError as exc:
         print(f"rclpy is not installed ({exc}): pip install 'lightgrasp[ros]'", file=sys.stderr)
         return 2
-    from lightgrasp.task.real import annotated_image, build_run, prepare, run_item
+    from rclpy.executors import MultiThreadedExecutor
 
-    run = build_run(
+    from lightgrasp.task import real
+
+    run = real.build_run(
         args.config, dry_run=args.dry_run, replay=args.replay, perception=args.perception
     )
+    run.armed = False  # the node starts disarmed, dry run included: ~/enable first
     rclpy.init(args=ros_args)
-    node = make_node(lambda it: run_item(run, it), annotated_image, item=args.item)
+
+    def enable() -> None:
+        real.enable(run)
+        real.prepare(run)
+
+    node = make_node(
+        lambda it: real.run_item(run, it),
+        real.annotated_image,
+        item=args.item,
+        enable=enable,
+        stop=lambda: real.halt(run, "ROS stop service"),
+        reset=lambda: real.reset(run),
+        armed=lambda: run.armed,
+    )
 
     def on_event(ev: dict[str, Any]) -> None:
         if ev["kind"] in ("state", "grasp", "outcome", "halt"):
@@ -119,12 +172,13 @@ def main(argv: list[str] | None = None) -> int:
             node.publish_status(ev["kind"], **fields)
 
     run.log.listeners.append(on_event)
+    executor = MultiThreadedExecutor()
+    executor.add_node(node)
     try:
-        prepare(run)
-        node.publish_status("ready", dry_run=args.dry_run)
-        rclpy.spin(node)
+        node.publish_status("ready", dry_run=args.dry_run, armed=False)
+        executor.spin()
     except KeyboardInterrupt:
-        pass
+        real.halt(run, "Ctrl-C")
     finally:
         run.close()
         node.destroy_node()

@@ -252,7 +252,8 @@ class GatedArm:
         lead = float(np.max(np.abs(q1 - q0)))
         v, a = scale_for_tcp(lead, G, H, speed, acceleration, self.tcp_speed_limit,
                              self.tcp_acc_limit)  # fmt: skip
-        self._accept("move_j", tcp2base, v, a, G, H, lead, q=q1, requested_speed=speed)
+        self._accept("move_j", tcp2base, v, a, G, H, lead, q=q1, q_start=q0,
+                     requested_speed=speed)  # fmt: skip
         if self.halted is not None:  # a halt while planning: nothing goes out
             raise self._refuse("move_j", f"halted ({self.halted}): no further motion")
         return self._motion("move_j", self._arm.move_j(q1, speed=v, acceleration=a))
@@ -268,7 +269,9 @@ class GatedArm:
         lead = float(np.linalg.norm(flange2base[:3, 3] - T0[:3, 3]))
         v, a = scale_for_tcp(lead, G, H, speed, acceleration, self.tcp_speed_limit,
                              self.tcp_acc_limit)  # fmt: skip
-        self._accept("move_l", tcp2base, v, a, G, H, lead, requested_speed=speed)
+        start, end = matrix_to_pose(T0), matrix_to_pose(flange2base)
+        self._accept("move_l", tcp2base, v, a, G, H, lead, requested_speed=speed,
+                     flange_start=start, flange=end)  # fmt: skip
         if self.halted is not None:
             raise self._refuse("move_l", f"halted ({self.halted}): no further motion")
         return self._motion("move_l", self._arm.move_l(flange2base, speed=v, acceleration=a))
