@@ -53,7 +53,9 @@ base:
     # A mission made in the MiR web interface with one "Move to coordinate" action whose
     # X, Y and Orientation are mission variables named as below.
     guid: 00000000-0000-0000-0000-000000000000
-    parameters: {x: x, y: y, yaw: orientation}
+    # plus a "Set planner settings" action (maximum speed) using the variable "speed":
+    # lightgrasp sends robot.yaml speeds.base_m_s there with every move.
+    parameters: {x: x, y: y, yaw: orientation, speed: speed}
     priority: 0
 
 camera:

@@ -60,6 +60,10 @@ def test_pick_with_a_typed_yes_runs_on_the_doubles(monkeypatch, capsys) -> None:
         sent = _sent(d)
         assert sent["arm"] > 5 and sent["gripper"] > 3
         assert d.controller.commands()[0] == "setTcp"  # the first command, after the yes
+        # the base speed limit of robot.yaml went out with every mission
+        from lightgrasp.config.robot import load_robot_config
+
+        assert d.mir.max_speeds and set(d.mir.max_speeds) == {load_robot_config().speeds.base_m_s}
 
 
 def test_run_refuses_motion_until_enabled() -> None:

@@ -70,6 +70,7 @@ class MiRMissionConfig:
     param_y: str
     param_yaw: str
     priority: int
+    param_speed: str = "speed"  # mission variable of a "Set planner settings" max speed
 
 
 @dataclass(frozen=True)
@@ -222,6 +223,7 @@ def _mir(r: ConfigReader) -> MiRConfig:
         param_y=params.string("y", "y"),
         param_yaw=params.string("yaw", "orientation"),
         priority=m.integer("priority", 0, lo=0, hi=1000),
+        param_speed=params.string("speed", "speed"),
     )
     params.done()
     m.done()

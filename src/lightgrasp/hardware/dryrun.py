@@ -185,8 +185,16 @@ class DryRunGripper(RobotiqGripper):
 class DryRunBase:
     """``MobileBase`` that prints the MiR mission a move would queue and lands on the goal."""
 
-    def __init__(self, cfg: MiRConfig, start: BasePose, printer: CommandPrinter) -> None:
+    def __init__(
+        self,
+        cfg: MiRConfig,
+        start: BasePose,
+        printer: CommandPrinter,
+        *,
+        max_speed_m_s: float | None = None,
+    ) -> None:
         self.cfg = cfg
+        self.max_speed_m_s = max_speed_m_s
         self._pose = start
         self._echo = printer.for_device("base")
 
@@ -194,13 +202,14 @@ class DryRunBase:
         return self._pose
 
     def move_to(self, goal: BasePose) -> MotionResult:
-        payload: dict[str, Any] = mission_payload(goal, self.cfg)
+        payload: dict[str, Any] = mission_payload(goal, self.cfg, max_speed_m_s=self.max_speed_m_s)
         self._echo(f"POST mission_queue {payload}")
         self._pose = goal
         return MotionResult(True, "", 0.0)
 
     def stop(self) -> None:
         self._echo('PUT status {"state_id": 4}   # pause')
+        self._echo("DELETE mission_queue   # clear")
 
     def close(self) -> None:
         pass

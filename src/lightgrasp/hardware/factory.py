@@ -144,7 +144,9 @@ def build_devices(
         gripper = RobotiqGripper.connect(hw.gripper, echo=echo("gripper"))
         opened.append(gripper)
         base: MobileBase = (
-            MiRBase.connect(hw.base, echo=echo("base")) if hw.base.enabled else FixedBase(start)
+            MiRBase.connect(hw.base, echo=echo("base"), max_speed_m_s=robot_cfg.speeds.base_m_s)
+            if hw.base.enabled
+            else FixedBase(start)
         )
     except HardwareError:
         for dev in opened:
@@ -177,7 +179,7 @@ def build_dry_run(
     base_init = base_rec if base_rec is not None else start
     arm = dry_run_arm(hw.arm, arm_model, q_init, printer)
     gripper = DryRunGripper(hw.gripper, printer, clearance_mm=robot_cfg.gripper.clearance_mm)
-    base = DryRunBase(hw.base, base_init, printer)
+    base = DryRunBase(hw.base, base_init, printer, max_speed_m_s=robot_cfg.speeds.base_m_s)
     return Devices(arm, gripper, base, camera, dry_run=True, printer=printer)
 
 

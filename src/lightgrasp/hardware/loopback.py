@@ -228,6 +228,7 @@ class MiREmulator:
     queue: dict[int, dict[str, Any]] = field(default_factory=dict)
     requests: list[tuple[str, str]] = field(default_factory=list)
     post_times: list[tuple[float, str]] = field(default_factory=list)  # missions queued
+    max_speeds: list[Any] = field(default_factory=list)  # "speed" of each mission driven
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     STATES = {3: "Ready", 4: "Pause", 5: "Executing", 10: "EmergencyStop", 12: "Error"}
@@ -252,6 +253,7 @@ class MiREmulator:
                 entry["state"], entry["t0"] = "Executing", now
             if entry["state"] == "Executing" and now - entry["t0"] >= self.drive_s:
                 p = entry["params"]
+                self.max_speeds.append(p.get("speed"))
                 self.x, self.y = float(p.get("x", self.x)), float(p.get("y", self.y))
                 self.orientation_deg = float(p.get("orientation", self.orientation_deg))
                 entry["state"] = "Done"

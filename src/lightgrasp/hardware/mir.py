@@ -54,19 +54,25 @@ def auth_header(user: str, password: str) -> str:
     return "Basic " + base64.b64encode(f"{user}:{digest}".encode()).decode("ascii")
 
 
-def mission_payload(goal: BasePose, cfg: MiRConfig) -> dict[str, Any]:
-    """The ``POST mission_queue`` body that drives to ``goal`` (world = MiR map frame)."""
+def mission_payload(
+    goal: BasePose, cfg: MiRConfig, *, max_speed_m_s: float | None = None
+) -> dict[str, Any]:
+    """The ``POST mission_queue`` body that drives to ``goal`` (world = MiR map frame).
+
+    ``max_speed_m_s`` (the robot config's ``speeds.base_m_s``) goes out as the mission
+    variable ``parameters.speed``: the move mission's "Set planner settings" action
+    (maximum speed) must use it. The MiR's acceleration and turn rate are its own
+    settings: the config's base acceleration / yaw rate drive the simulation only."""
     m = cfg.move_mission
     yaw = math.degrees(goal.yaw) if cfg.orientation_units == "deg" else goal.yaw
-    return {
-        "mission_id": m.guid,
-        "priority": m.priority,
-        "parameters": [
-            {"id": m.param_x, "value": round(float(goal.x), 4)},
-            {"id": m.param_y, "value": round(float(goal.y), 4)},
-            {"id": m.param_yaw, "value": round(float(yaw), 3)},
-        ],
-    }
+    params = [
+        {"id": m.param_x, "value": round(float(goal.x), 4)},
+        {"id": m.param_y, "value": round(float(goal.y), 4)},
+        {"id": m.param_yaw, "value": round(float(yaw), 3)},
+    ]
+    if max_speed_m_s is not None:
+        params.append({"id": m.param_speed, "value": round(float(max_speed_m_s), 3)})
+    return {"mission_id": m.guid, "priority": m.priority, "parameters": params}
 
 
 @dataclass(frozen=True)
@@ -207,10 +213,12 @@ class MiRBase:
         *,
         echo: Callable[[str], None] | None = None,
         sleep: Callable[[float], None] = time.sleep,
+        max_speed_m_s: float | None = None,
     ) -> None:
         self.client = client
         self.cfg = client.cfg
         self.echo = echo
+        self.max_speed_m_s = max_speed_m_s
         self._sleep = sleep
 
     @classmethod
@@ -285,7 +293,7 @@ class MiRBase:
             return MotionResult(False, why, 0.0)
         if any(e.get("state") in _ACTIVE for e in self.client.queue()):
             return MotionResult(False, "queue_busy", 0.0)  # another mission would run first
-        payload = mission_payload(goal, self.cfg)
+        payload = mission_payload(goal, self.cfg, max_speed_m_s=self.max_speed_m_s)
         if self.echo is not None:
             self.echo(f"POST mission_queue {payload}")
         qid = self.client.queue_mission(payload)
