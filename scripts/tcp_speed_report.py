@@ -6,8 +6,9 @@ Run: MUJOCO_GL=egl PYTHONPATH=src python scripts/tcp_speed_report.py [--seed N] 
 Planned: every move the gate accepted is re-planned with the speeds it sent (the
 simulator's own UR-like profiles, ``lightgrasp.sim.trajectory``) and sampled every
 2 ms; the TCP (between the pads) from our FK. Simulated: the TCP of the simulated arm
-sampled every few physics steps, speed from finite differences, acceleration smoothed
-over 20 ms (raw finite differences of a servoed arm are noise).
+sampled every few physics steps, speed from finite differences, acceleration as the
+change of the velocity averaged over 100 ms (and 20 ms): the position servos overshoot
+the planned acceleration step at the start of a move for a few milliseconds.
 """
 
 from __future__ import annotations
@@ -82,13 +83,15 @@ def run_level(level: int, seed: int, configs: tuple) -> dict[str, float]:
     keep = np.concatenate([[True], np.diff(t) > 0])
     sim_v, _ = _speed_acc(t[keep], P[keep])
     step = float(np.median(np.diff(t[keep])))
-    _, sim_a = _speed_acc(t[keep], P[keep], smooth=max(int(round(0.02 / step)), 1))
+    _, sim_a = _speed_acc(t[keep], P[keep], smooth=max(int(round(0.1 / step)), 1))
+    _, sim_a20 = _speed_acc(t[keep], P[keep], smooth=max(int(round(0.02 / step)), 1))
     return {
         "moves": len(moves),
         "plan_v": max(p[0] for p in plan),
         "plan_a": max(p[1] for p in plan),
         "sim_v": sim_v,
         "sim_a": sim_a,
+        "sim_a20": sim_a20,
         "delivered": f"{outcomes.count('delivered')}/{len(outcomes)}",
     }
 

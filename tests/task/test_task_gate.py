@@ -99,3 +99,93 @@ def test_nothing_moves_after_a_halt() -> None:
         gate.move_j(Q_OK, speed=1.0, acceleration=1.0)
     assert arm.calls == ["stop"]
     assert log.of_kind("halt")
+
+
+def _tcp_speed_acc_of_joint_move(q0, q1, v, a, dt=0.002):
+    """Independent check: the simulator's own moveJ profile, sampled, through our FK."""
+    from lightgrasp.kinematics import flange2tcp
+    from lightgrasp.sim.trajectory import joint_path
+
+    Q, _ = joint_path(q0, q1, v, a, dt)
+    Q = np.vstack([q0, Q])
+    f2t = flange2tcp(CFG)
+    P = np.array([(forward(q, MODEL) @ f2t)[:3, 3] for q in Q])
+    vel = np.diff(P, axis=0) / dt
+    acc = np.linalg.norm(np.diff(vel, axis=0), axis=1) / dt
+    return float(np.linalg.norm(vel, axis=1).max()), float(acc.max())
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_joint_moves_are_scaled_so_the_tcp_stays_within_the_paper_limits(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    s = CFG.speeds
+    for _ in range(50):  # a random target whose whole path is inside the envelope
+        arm, gate, log = _gate()
+        q1 = Q_OK + rng.uniform(-0.6, 0.6, 6) * np.array([1, 0.3, 0.3, 1, 1, 1])
+        try:
+            gate.move_j(q1, speed=s.joint_rad_s, acceleration=s.joint_acc_rad_s2)
+            break
+        except UnsafeCommandError as exc:
+            assert "envelope" in str(exc)
+    else:
+        pytest.fail("no random target inside the envelope")
+    ev = [e for e in log.events if e["kind"] == "gate"][-1]
+    assert ev["speed"] <= s.joint_rad_s and ev["acceleration"] <= s.joint_acc_rad_s2
+    v_tcp, a_tcp = _tcp_speed_acc_of_joint_move(Q_OK, q1, ev["speed"], ev["acceleration"])
+    assert v_tcp <= 0.25 + 1e-6 and a_tcp <= 0.5 + 1e-6, (v_tcp, a_tcp)
+    assert max(v_tcp / 0.25, a_tcp / 0.5) >= 0.5  # one of the limits is nearly used
+    assert ev["tcp_speed_max"] <= 0.25 and ev["tcp_acc_max"] <= 0.5
+
+
+def test_unscaled_joint_speed_would_be_too_fast_at_the_tcp() -> None:
+    """Why the gate scales: 1.05 rad/s on the lead joint moves the TCP well above 0.25."""
+    q1 = Q_OK + np.array([0.8, 0.0, 0.0, 0.0, 0.0, 0.0])
+    v_tcp, _ = _tcp_speed_acc_of_joint_move(Q_OK, q1, 1.05, 1.4)
+    assert v_tcp > 0.4
+
+
+def test_a_path_that_leaves_the_envelope_is_refused_even_if_the_target_is_inside() -> None:
+    from lightgrasp.kinematics import flange2tcp, within_envelope
+
+    f2t = flange2tcp(CFG)
+
+    def inside(q) -> bool:
+        return within_envelope((forward(q, MODEL) @ f2t)[:3, 3], CFG.envelope)
+
+    rng = np.random.default_rng(0)
+    for _ in range(2000):  # seeded search: both ends inside, a middle sample outside
+        q1 = Q_OK + rng.uniform(-2.5, 2.5, 6) * np.array([1, 0.5, 0.5, 0.2, 0.2, 0.2])
+        mids = [Q_OK + f * (q1 - Q_OK) for f in np.linspace(0, 1, 41)]
+        if inside(q1) and not all(inside(q) for q in mids):
+            break
+    else:
+        pytest.skip("no such path found for this envelope")
+    arm, gate, log = _gate()
+    with pytest.raises(UnsafeCommandError, match="path leaves the envelope"):
+        gate.move_j(q1, speed=0.5, acceleration=1.0)
+    assert "move_j" not in arm.calls
+
+
+def test_halt_refuses_until_reset_and_tells_the_listeners() -> None:
+    arm, gate, log = _gate()
+    heard: list[str] = []
+    gate.on_halt.append(heard.append)
+    gate.halt("console stop")
+    assert arm.calls == ["stop"] and heard == ["console stop"]
+    with pytest.raises(UnsafeCommandError, match="halted"):
+        gate.move_j(Q_OK, speed=0.5, acceleration=1.0)
+    gate.reset()
+    gate.move_j(Q_OK, speed=0.5, acceleration=1.0)
+    assert arm.calls[-1] == "move_j"
+
+
+def test_a_tcp_limit_override_is_logged() -> None:
+    arm = RecordingArm()
+    log = EventLog()
+    gate = GatedArm(arm, CFG, MODEL, log, tcp_limits=(0.1, 0.2))
+    assert [e for e in log.events if e["kind"] == "gate_override"][0]["tcp_speed_m_s"] == 0.1
+    q1 = Q_OK + np.array([0.5, 0, 0, 0, 0, 0])
+    gate.move_j(q1, speed=1.05, acceleration=1.4)
+    ev = [e for e in log.events if e["kind"] == "gate"][-1]
+    v_tcp, a_tcp = _tcp_speed_acc_of_joint_move(Q_OK, q1, ev["speed"], ev["acceleration"])
+    assert v_tcp <= 0.1 + 1e-6 and a_tcp <= 0.2 + 1e-6

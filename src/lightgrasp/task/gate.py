@@ -10,10 +10,11 @@ most ``TCP_SPEED_LIMIT_M_S`` (0.25 m/s) and accelerates at most ``TCP_ACC_LIMIT_
 (``PATH_STEP_RAD`` / ``PATH_STEP_M`` apart); with ``G = max |dp/ds|`` and ``H = max
 |d2p/ds2|`` of the TCP over the path parameter s and ``L`` the lead axis' travel, a
 trapezoid of speed v and acceleration a gives a TCP speed <= G v / L and acceleration
-<= H (v / L)^2 + G a / L; the gate lowers v and a until both bounds hold (with a 5 %
-margin) and sends the scaled values. Every sample must lie in the envelope (a path
-that starts outside may only leave towards it). Higher limits need an explicit
-``tcp_limits`` override, which is logged.
+<= H (v / L)^2 + G a / L; the gate lowers v and a until both bounds hold (within 95 %
+of the speed and 80 % of the acceleration limit: a servoed arm overshoots the step in
+acceleration at the start of a move) and sends the scaled values. Every sample must
+lie in the envelope (a path that starts outside may only leave towards it). Higher
+limits need an explicit ``tcp_limits`` override, which is logged.
 
 Halts: :meth:`GatedArm.halt` (any thread) stops the device at once, latches, tells the
 ``on_halt`` listeners (the real run pauses the base there) and refuses every later
@@ -44,7 +45,8 @@ from lightgrasp.task.outcomes import UnsafeCommandError
 
 TCP_SPEED_LIMIT_M_S = 0.25  # the paper's TCP speed
 TCP_ACC_LIMIT_M_S2 = 0.5  # the paper's TCP acceleration
-MARGIN = 0.95
+MARGIN = 0.95  # planned TCP speed <= 95 % of the limit
+ACC_MARGIN = 0.8  # planned TCP acceleration <= 80 %: the servoed arm overshoots a step
 PATH_STEP_RAD = 0.02  # joint-path sampling (lead joint)
 PATH_STEP_M = 0.005  # linear-path sampling
 
@@ -63,10 +65,10 @@ def scale_for_tcp(
     lead: float, G: float, H: float, speed: float, acc: float, vmax: float, amax: float
 ) -> tuple[float, float]:
     """Largest (v <= speed, a <= acc) of a trapezoid over ``lead`` whose TCP bounds
-    G v / L <= vmax and H (v / L)^2 + G a / L <= amax hold (with ``MARGIN``)."""
+    G v / L <= vmax and H (v / L)^2 + G a / L <= amax hold (with the margins)."""
     if lead <= 0.0 or G <= 0.0:
         return speed, acc
-    vmax, amax = vmax * MARGIN, amax * MARGIN
+    vmax, amax = vmax * MARGIN, amax * ACC_MARGIN
     v = min(speed, vmax * lead / G)
     if H > 0.0:
         v = min(v, lead * math.sqrt(0.5 * amax / H))  # centripetal: at most half of amax
