@@ -145,21 +145,14 @@ def test_unscaled_joint_speed_would_be_too_fast_at_the_tcp() -> None:
 
 
 def test_a_path_that_leaves_the_envelope_is_refused_even_if_the_target_is_inside() -> None:
+    """A full turn of joint 1 lands where it started (inside) and sweeps the TCP all the
+    way round the base (far outside): only the sampled path shows it."""
     from lightgrasp.kinematics import flange2tcp, within_envelope
 
-    f2t = flange2tcp(CFG)
-
-    def inside(q) -> bool:
-        return within_envelope((forward(q, MODEL) @ f2t)[:3, 3], CFG.envelope)
-
-    rng = np.random.default_rng(0)
-    for _ in range(2000):  # seeded search: both ends inside, a middle sample outside
-        q1 = Q_OK + rng.uniform(-2.5, 2.5, 6) * np.array([1, 0.5, 0.5, 0.2, 0.2, 0.2])
-        mids = [Q_OK + f * (q1 - Q_OK) for f in np.linspace(0, 1, 41)]
-        if inside(q1) and not all(inside(q) for q in mids):
-            break
-    else:
-        pytest.skip("no such path found for this envelope")
+    q1 = Q_OK.copy()
+    q1[0] += 2 * np.pi - 1e-3
+    assert q1[0] <= MODEL.joint_limits[0][1]
+    assert within_envelope((forward(q1, MODEL) @ flange2tcp(CFG))[:3, 3], CFG.envelope)
     arm, gate, log = _gate()
     with pytest.raises(UnsafeCommandError, match="path leaves the envelope"):
         gate.move_j(q1, speed=0.5, acceleration=1.0)

@@ -12,9 +12,12 @@ most ``TCP_SPEED_LIMIT_M_S`` (0.25 m/s) and accelerates at most ``TCP_ACC_LIMIT_
 trapezoid of speed v and acceleration a gives a TCP speed <= G v / L and acceleration
 <= H (v / L)^2 + G a / L; the gate lowers v and a until both bounds hold (within 95 %
 of the speed and 80 % of the acceleration limit: a servoed arm overshoots the step in
-acceleration at the start of a move) and sends the scaled values. Every sample must
-lie in the envelope (a path that starts outside may only leave towards it). Higher
-limits need an explicit ``tcp_limits`` override, which is logged.
+acceleration at the start of a move) and sends the scaled values. The target must lie
+in the envelope and every sample of the path within ``PATH_MARGIN_M`` (0.20 m) of it:
+the envelope bounds grasp targets, and a joint move between two of them sweeps past
+its faces (up to 0.176 m, towards the arm's base, over the simulated Level 1-3 runs);
+a path that starts outside may only leave towards it.
+Higher limits need an explicit ``tcp_limits`` override, which is logged.
 
 Halts: :meth:`GatedArm.halt` (any thread) stops the device at once, latches, tells the
 ``on_halt`` listeners (the real run pauses the base there) and refuses every later
@@ -38,7 +41,6 @@ from lightgrasp.kinematics import (
     check_envelope,
     flange2tcp,
     forward,
-    within_envelope,
 )
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.outcomes import UnsafeCommandError
@@ -49,6 +51,7 @@ MARGIN = 0.95  # planned TCP speed <= 95 % of the limit
 ACC_MARGIN = 0.8  # planned TCP acceleration <= 80 %: the servoed arm overshoots a step
 PATH_STEP_RAD = 0.02  # joint-path sampling (lead joint)
 PATH_STEP_M = 0.005  # linear-path sampling
+PATH_MARGIN_M = 0.20  # samples between the ends may be this far outside the envelope
 
 
 def _path_bounds(P: np.ndarray) -> tuple[float, float]:
@@ -212,7 +215,10 @@ class GatedArm:
         return scale_for_tcp(lead, G, H, speed, acc, self.tcp_speed_limit, self.tcp_acc_limit)
 
     def _check_path(self, cmd: str, P: np.ndarray) -> None:
-        inside = [within_envelope(p, self._cfg.envelope) for p in P]
+        e, m = self._cfg.envelope, PATH_MARGIN_M
+        lo = np.array([e.x[0], e.y[0], e.z[0]]) - m
+        hi = np.array([e.x[1], e.y[1], e.z[1]]) + m
+        inside = list(np.all((P >= lo) & (P <= hi), axis=1))
         first_in = next((i for i, ok in enumerate(inside) if ok), len(P))
         bad = next((i for i in range(first_in, len(P)) if not inside[i]), None)
         if bad is None and first_in < len(P):
@@ -220,7 +226,7 @@ class GatedArm:
         k = bad if bad is not None else len(P) - 1
         raise self._refuse(
             cmd,
-            f"path leaves the envelope at sample {k} of {len(P)}: TCP "
+            f"path leaves the envelope (+{m:g} m) at sample {k} of {len(P)}: TCP "
             f"({', '.join(f'{v:.3f}' for v in P[k])}) m",
         )
 
