@@ -6,9 +6,10 @@ Run: MUJOCO_GL=egl PYTHONPATH=src python scripts/tcp_speed_report.py [--seed N] 
 Planned: every move the gate accepted is re-planned with the speeds it sent (the
 simulator's own UR-like profiles, ``lightgrasp.sim.trajectory``) and sampled every
 2 ms; the TCP (between the pads) from our FK. Simulated: the TCP of the simulated arm
-sampled every few physics steps, speed from finite differences, acceleration as the
-change of the velocity averaged over 100 ms (and 20 ms): the position servos overshoot
-the planned acceleration step at the start of a move for a few milliseconds.
+sampled every few physics steps while it executes a move, speed from finite
+differences, acceleration as the change of the velocity averaged over 100 ms (and
+20 ms): the position servos overshoot the planned acceleration step at the start of a
+move for a few milliseconds.
 """
 
 from __future__ import annotations
@@ -60,6 +61,22 @@ def planned(ev: dict, model, f2t: np.ndarray, rc) -> tuple[float, float]:
     return _speed_acc(t, P)
 
 
+def _only_during_arm_moves(arm, flag: list[bool]) -> None:
+    """Set ``flag[0]`` while the simulated arm executes a move (the base's own motion
+    and the gripper's squeeze are not arm moves)."""
+    for name in ("move_j", "move_l"):
+        inner = getattr(arm, name)
+
+        def wrapped(*a, _inner=inner, **kw):
+            flag[0] = True
+            try:
+                return _inner(*a, **kw)
+            finally:
+                flag[0] = False
+
+        setattr(arm, name, wrapped)
+
+
 def run_level(level: int, seed: int, configs: tuple) -> dict[str, float]:
     from lightgrasp.bench.simtask import build_sim_task
     from lightgrasp.sim import make_scene
@@ -70,9 +87,12 @@ def run_level(level: int, seed: int, configs: tuple) -> dict[str, float]:
     scene = make_scene(level, seed, cat, wc)
     samples: list[tuple[float, np.ndarray]] = []
     outcomes = []
+    moving = [False]
     with build_sim_task(rc, tc, wc, cat, scene) as st:
+        _only_during_arm_moves(st.world.arm, moving)
         st.world.add_step_hook(
-            lambda w: samples.append((w.sim_time, (w.arm.flange_pose() @ f2t)[:3, 3]))
+            lambda w: moving[0]
+            and samples.append((w.sim_time, (w.arm.flange_pose() @ f2t)[:3, 3]))
         )
         for item in [it.name for it in scene.items]:
             outcomes.append(st.task.run_item(item).outcome.value)
@@ -81,10 +101,16 @@ def run_level(level: int, seed: int, configs: tuple) -> dict[str, float]:
     t = np.array([s[0] for s in samples])
     P = np.array([s[1] for s in samples])
     keep = np.concatenate([[True], np.diff(t) > 0])
-    sim_v, _ = _speed_acc(t[keep], P[keep])
+    # one series per move: drop the jumps between moves (samples more than 2 steps apart)
+    gaps = np.concatenate([[False], np.diff(t) > 0.05])
     step = float(np.median(np.diff(t[keep])))
-    _, sim_a = _speed_acc(t[keep], P[keep], smooth=max(int(round(0.1 / step)), 1))
-    _, sim_a20 = _speed_acc(t[keep], P[keep], smooth=max(int(round(0.02 / step)), 1))
+    sim_v = sim_a = sim_a20 = 0.0
+    for seg in np.split(np.arange(len(t)), np.nonzero(gaps)[0]):
+        seg = seg[keep[seg]]
+        v, _ = _speed_acc(t[seg], P[seg])
+        _, a100 = _speed_acc(t[seg], P[seg], smooth=max(int(round(0.1 / step)), 1))
+        _, a20 = _speed_acc(t[seg], P[seg], smooth=max(int(round(0.02 / step)), 1))
+        sim_v, sim_a, sim_a20 = max(sim_v, v), max(sim_a, a100), max(sim_a20, a20)
     return {
         "moves": len(moves),
         "plan_v": max(p[0] for p in plan),
@@ -105,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
                load_item_catalogue())  # fmt: skip
     print(
         "| level | moves | planned max TCP m/s | planned max m/s^2 | simulated max m/s "
-        "| simulated max m/s^2 (20 ms) | delivered |"
+        "| simulated max m/s^2 (100 ms / 20 ms mean) | delivered |"
     )
     print("|---|---|---|---|---|---|---|")
     worst = [0.0, 0.0]
@@ -114,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
         worst = [max(worst[0], r["plan_v"]), max(worst[1], r["plan_a"])]
         print(
             f"| {level} | {r['moves']} | {r['plan_v']:.3f} | {r['plan_a']:.3f} | "
-            f"{r['sim_v']:.3f} | {r['sim_a']:.3f} | {r['delivered']} |",
+            f"{r['sim_v']:.3f} | {r['sim_a']:.3f} / {r['sim_a20']:.3f} | {r['delivered']} |",
             flush=True,
         )
     ok = worst[0] <= 0.25 + 1e-9 and worst[1] <= 0.5 + 1e-9

@@ -11,8 +11,8 @@ most ``TCP_SPEED_LIMIT_M_S`` (0.25 m/s) and accelerates at most ``TCP_ACC_LIMIT_
 |d2p/ds2|`` of the TCP over the path parameter s and ``L`` the lead axis' travel, a
 trapezoid of speed v and acceleration a gives a TCP speed <= G v / L and acceleration
 <= H (v / L)^2 + G a / L; the gate lowers v and a until both bounds hold (within 95 %
-of the speed and 80 % of the acceleration limit: a servoed arm overshoots the step in
-acceleration at the start of a move) and sends the scaled values. The target must lie
+of the speed and 70 % of the acceleration limit: the servoed simulated arm overshoots
+the planned acceleration by up to 25 %) and sends the scaled values. The target must lie
 in the envelope and every sample of the path within ``PATH_MARGIN_M`` (0.20 m) of it:
 the envelope bounds grasp targets, and a joint move between two of them sweeps past
 its faces (up to 0.176 m, towards the arm's base, over the simulated Level 1-3 runs);
@@ -48,7 +48,7 @@ from lightgrasp.task.outcomes import UnsafeCommandError
 TCP_SPEED_LIMIT_M_S = 0.25  # the paper's TCP speed
 TCP_ACC_LIMIT_M_S2 = 0.5  # the paper's TCP acceleration
 MARGIN = 0.95  # planned TCP speed <= 95 % of the limit
-ACC_MARGIN = 0.8  # planned TCP acceleration <= 80 %: the servoed arm overshoots a step
+ACC_MARGIN = 0.7  # planned TCP acceleration <= 70 %: the servoed sim arm overshoots by ~25 %
 PATH_STEP_RAD = 0.02  # joint-path sampling (lead joint)
 PATH_STEP_M = 0.005  # linear-path sampling
 PATH_MARGIN_M = 0.20  # samples between the ends may be this far outside the envelope
