@@ -91,8 +91,7 @@ def run_level(level: int, seed: int, configs: tuple) -> dict[str, float]:
     with build_sim_task(rc, tc, wc, cat, scene) as st:
         _only_during_arm_moves(st.world.arm, moving)
         st.world.add_step_hook(
-            lambda w: moving[0]
-            and samples.append((w.sim_time, (w.arm.flange_pose() @ f2t)[:3, 3]))
+            lambda w: moving[0] and samples.append((w.sim_time, (w.arm.flange_pose() @ f2t)[:3, 3]))
         )
         for item in [it.name for it in scene.items]:
             outcomes.append(st.task.run_item(item).outcome.value)
