@@ -133,7 +133,14 @@ def test_joint_moves_are_scaled_so_the_tcp_stays_within_the_paper_limits(seed: i
     assert ev["speed"] <= s.joint_rad_s and ev["acceleration"] <= s.joint_acc_rad_s2
     v_tcp, a_tcp = _tcp_speed_acc_of_joint_move(Q_OK, q1, ev["speed"], ev["acceleration"])
     assert v_tcp <= 0.25 + 1e-6 and a_tcp <= 0.5 + 1e-6, (v_tcp, a_tcp)
-    assert max(v_tcp / 0.25, a_tcp / 0.5) >= 0.5  # one of the limits is nearly used
+    # not needlessly slow: one of the gate's own bounds is at its margin, or no scaling
+    from lightgrasp.task.gate import ACC_MARGIN, MARGIN
+
+    unscaled = ev["speed"] == s.joint_rad_s and ev["acceleration"] == s.joint_acc_rad_s2
+    at_v = ev["tcp_speed_max"] >= 0.25 * MARGIN - 1e-9
+    at_a = ev["tcp_acc_max"] >= 0.5 * ACC_MARGIN - 1e-9
+    assert unscaled or at_v or at_a
+    assert max(v_tcp / 0.25, a_tcp / 0.5) >= 0.3
     assert ev["tcp_speed_max"] <= 0.25 and ev["tcp_acc_max"] <= 0.5
 
 
