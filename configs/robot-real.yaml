@@ -35,7 +35,7 @@ gripper:
   speed_range_mm_s: [20.0, 150.0]   # SPE 0 .. SPE 255 (linear)
   calibration:                # measured POS at the open and closed stops
     pos_open: 0               # 85 mm
-    pos_closed: 255           # 0 mm
+    pos_closed: 228           # 0 mm: a 2F-85 stops near 228; measure with `lightgrasp hw calibrate-gripper`
     stroke_mm: 85.0
 
 base:
@@ -54,7 +54,9 @@ base:
     # A mission made in the MiR web interface with one "Move to coordinate" action whose
     # X, Y and Orientation are mission variables named as below.
     guid: 00000000-0000-0000-0000-000000000000
-    parameters: {x: x, y: y, yaw: orientation}
+    # plus a "Set planner settings" action (maximum speed) using the variable "speed":
+    # lightgrasp sends robot.yaml speeds.base_m_s there with every move.
+    parameters: {x: x, y: y, yaw: orientation, speed: speed}
     priority: 0
 
 camera:

@@ -140,6 +140,7 @@ class MissionParams:
     x: Str = "x"
     y: Str = "y"
     yaw: Str = "orientation"
+    speed: Str = Field("speed", description="mission variable of the max speed setting")
 
 
 @config_model
@@ -161,6 +162,10 @@ class MiRMissionConfig:
     @property
     def param_yaw(self) -> str:
         return self.parameters.yaw
+
+    @property
+    def param_speed(self) -> str:
+        return self.parameters.speed
 
 
 @config_model

@@ -29,17 +29,34 @@ from lightgrasp.io import atomic_write_text
 # ----------------------------------------------------------------------------- Robotiq
 
 
+CLOSED_STOP_POS = 228  # where a real 2F-85 ends a full close (POS 255 requested)
+
+
 @dataclass
 class RobotiqEmulator:
-    """The 2F-85 register state behind the URCap socket (thread-safe).
+    """The 2F-85 register state behind the URCap socket (thread-safe), written from
+    Robotiq's manual and URCap behaviour, not from our driver:
+
+    - ``SET ...`` is answered by the 3 bytes ``ack`` and no newline; ``GET VAR`` by
+      ``VAR n\n``; anything else by ``?`` (no newline after a SET, a line otherwise).
+    - Activation happens only on a rising edge of ACT (0 -> 1): STA goes 0 -> 1
+      (``activation_s``) -> 3. ``ACT 0`` resets: STA 0, GTO 0, OBJ 0, faults cleared.
+      ``ACT 1`` while ACT is already 1 does nothing.
+    - ``GTO 1`` with POS/SPE/FOR starts a motion: PRE echoes POS; OBJ is 0 while the
+      fingers move, then 2 (stopped on ``object_width_mm`` while closing) or 3 (at the
+      requested position, or at the mechanical stop ``closed_stop_pos`` when more was
+      asked for). A motion before activation sets FLT 7 and does nothing.
+    - ``flt`` set by a test is a gripper fault: motions are refused until a reset.
 
     ``mode``: "ok", "malformed" (GET replies garbled), "silent" (no reply at all),
-    "drop" (the connection is closed on the next request), "nack" (SET answered "?").
-    A motion takes ``motion_s``; activation takes ``activation_s``.
+    "drop" (the connection is closed on the next request), "nack" (SET answered "?"),
+    "no_set" (GETs answered, SETs never: a gripper that cannot be driven). A motion
+    takes ``motion_s`` (0: instant).
     """
 
     object_width_mm: float | None = None
     stroke_mm: float = 85.0
+    closed_stop_pos: int = CLOSED_STOP_POS
     motion_s: float = 0.0
     activation_s: float = 0.0
     mode: str = "ok"
@@ -50,8 +67,10 @@ class RobotiqEmulator:
     spe: int = 255
     force: int = 0
     gto: int = 0
+    atr: int = 0
     flt: int = 0
     requests: list[str] = field(default_factory=list)
+    move_times: list[float] = field(default_factory=list)  # monotonic, each motion started
     _t_move: float = 0.0
     _start_pos: int = 0
     _t_act: float = 0.0
@@ -61,20 +80,20 @@ class RobotiqEmulator:
         if self.object_width_mm is None:
             return None
         frac = min(max(self.object_width_mm / self.stroke_mm, 0.0), 1.0)
-        return int(round(255 - 255 * frac))
+        return int(round(self.closed_stop_pos * (1.0 - frac)))
 
     def _state(self) -> tuple[int, int]:
         """(actual POS, OBJ) now."""
-        if self.sta != 3:
-            return self.pos, 0
-        target = self.pre
+        if self.sta != 3 or not self.gto:
+            return self.pos, 0 if self.sta != 3 else 3
+        target = min(self.pre, self.closed_stop_pos)
         stop = self._object_pos()
-        contact = stop is not None and self._start_pos < stop <= target
+        contact = stop is not None and self._start_pos < stop < target
         end = stop if contact and stop is not None else target
-        if time.monotonic() - self._t_move < self.motion_s:
-            return self._start_pos, 0
-        obj = (2 if contact else 3) if self.gto else 3
-        return end, obj
+        frac = 1.0 if self.motion_s <= 0 else (time.monotonic() - self._t_move) / self.motion_s
+        if frac < 1.0:
+            return int(round(self._start_pos + max(frac, 0.0) * (end - self._start_pos))), 0
+        return end, 2 if contact else 3
 
     def handle(self, line: str) -> str | None:
         """The reply to one request line (None: stay silent)."""
@@ -86,6 +105,8 @@ class RobotiqEmulator:
                 self.sta = 3
             parts = line.split()
             if len(parts) >= 3 and parts[0] == "SET" and len(parts) % 2 == 1:
+                if self.mode == "no_set":
+                    return None
                 if self.mode == "nack":
                     return "?"
                 return self._set(dict(zip(parts[1::2], parts[2::2], strict=True)))
@@ -99,23 +120,28 @@ class RobotiqEmulator:
         except ValueError:
             return "?"
         if vals.get("ACT") == 0:
-            self.act, self.sta = 0, 0
-        if vals.get("ACT") == 1 and self.act == 0:
+            self.pos, _ = self._state()
+            self.act, self.sta, self.gto, self.flt = 0, 0, 0, 0
+        elif vals.get("ACT") == 1 and self.act == 0:  # rising edge only
             self.act, self.sta, self._t_act = 1, 1, time.monotonic()
-            self.flt = 0 if self.flt in (5, 7) else self.flt
             if self.activation_s <= 0:
                 self.sta = 3
+        self.atr = vals.get("ATR", self.atr)
         self.spe = vals.get("SPE", self.spe)
         self.force = vals.get("FOR", self.force)
         if "POS" in vals or "GTO" in vals:
             if self.sta != 3:
                 self.flt = 7  # the activation bit must be set first
                 return "ack"
+            if self.flt:
+                return "ack"  # a faulted gripper acknowledges but does not move
             self.pos, _ = self._state()
             self._start_pos = self.pos
-            self.pre = vals.get("POS", self.pre)
             self.gto = vals.get("GTO", self.gto)
+            if self.gto:
+                self.pre = vals.get("POS", self.pre)
             self._t_move = time.monotonic()
+            self.move_times.append(self._t_move)
         return "ack"
 
     def _get(self, var: str) -> str:
@@ -130,6 +156,7 @@ class RobotiqEmulator:
             "SPE": self.spe,
             "FOR": self.force,
             "GTO": self.gto,
+            "ATR": self.atr,
         }
         if var not in values:
             return "?"
@@ -146,9 +173,12 @@ class _RobotiqHandler(socketserver.StreamRequestHandler):
         for raw in self.rfile:
             if emu.mode == "drop":
                 return
-            reply = emu.handle(raw.decode("ascii", "replace").strip())
-            if reply is not None:
-                self.wfile.write(reply.encode("ascii") + b"\n")
+            line = raw.decode("ascii", "replace").strip()
+            reply = emu.handle(line)
+            if reply is None:
+                continue
+            end = b"" if line.startswith("SET ") else b"\n"  # the URCap: bare "ack"
+            self.wfile.write(reply.encode("ascii") + end)
 
 
 class _RobotiqTCPServer(socketserver.ThreadingTCPServer):
@@ -167,10 +197,18 @@ class _RobotiqTCPServer(socketserver.ThreadingTCPServer):
 class MiREmulator:
     """A MiR100's REST state: pose (orientation in degrees), state, battery, queue.
 
+    The state machine of the MiR REST API v2.0.0: ``PUT status {"state_id": 4}``
+    pauses the robot and an executing mission stays "Executing" without progressing
+    until ``{"state_id": 3}``; ``DELETE mission_queue`` aborts every Pending /
+    Executing entry; ``estop`` puts the robot in state 10 "EmergencyStop" with an error
+    in ``errors`` and the mission does not progress (releasing it leaves the robot
+    paused); one mission executes at a time, in queue order (``GET mission_queue``
+    lists them).
+
     ``mode``: "ok", "malformed" (non-JSON bodies), "silent" (replies after
     ``silent_s``), "drop" (closes the connection without a reply), "abort" (missions
-    end "Aborted"). ``estop`` puts the robot in state 10; ``drive_s`` is how long a
-    mission executes.
+    end "Aborted"). ``drop_requests`` drops that many next requests, then answers
+    again. ``drive_s`` is how long a mission executes.
     """
 
     user: str = "distributor"
@@ -186,8 +224,11 @@ class MiREmulator:
     mode: str = "ok"
     silent_s: float = 2.0
     estop: bool = False
+    drop_requests: int = 0
     queue: dict[int, dict[str, Any]] = field(default_factory=dict)
     requests: list[tuple[str, str]] = field(default_factory=list)
+    post_times: list[tuple[float, str]] = field(default_factory=list)  # missions queued
+    max_speeds: list[Any] = field(default_factory=list)  # "speed" of each mission driven
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     STATES = {3: "Ready", 4: "Pause", 5: "Executing", 10: "EmergencyStop", 12: "Error"}
@@ -197,15 +238,22 @@ class MiREmulator:
         for entry in self.queue.values():
             if entry["state"] in ("Done", "Aborted"):
                 continue
-            if self.estop or self.mode == "abort":
+            if self.mode == "abort":
                 entry["state"] = "Aborted"
                 continue
-            if self.state_id != 3:
-                continue
+            if self.estop:
+                self.state_id = 4  # after the e-stop is released the robot is paused
+            if self.estop or self.state_id != 3:
+                if entry["state"] == "Executing":
+                    entry["t0"] += now - entry.get("t_seen", now)  # no progress while paused
+                    entry["t_seen"] = now
+                break
+            entry["t_seen"] = now
             if entry["state"] == "Pending":
                 entry["state"], entry["t0"] = "Executing", now
             if entry["state"] == "Executing" and now - entry["t0"] >= self.drive_s:
                 p = entry["params"]
+                self.max_speeds.append(p.get("speed"))
                 self.x, self.y = float(p.get("x", self.x)), float(p.get("y", self.y))
                 self.orientation_deg = float(p.get("orientation", self.orientation_deg))
                 entry["state"] = "Done"
@@ -218,7 +266,8 @@ class MiREmulator:
             "state_id": sid,
             "state_text": self.STATES.get(sid, "Unknown"),
             "battery_percentage": self.battery,
-            "errors": list(self.errors),
+            "errors": list(self.errors)
+            + ([{"code": 10, "description": "Emergency stop"}] if self.estop else []),
             "mission_text": "",
         }
 
@@ -241,7 +290,12 @@ class MiREmulator:
                 return 200, [{"guid": self.mission_guid, "name": "lightgrasp move to"}]
             if route == ["positions"] and method == "GET":
                 return 200, []
+            if route == ["mission_queue"] and method == "GET":
+                return 200, [{"id": e["id"], "state": e["state"],
+                              "url": f"/v2.0.0/mission_queue/{e['id']}"}
+                             for e in self.queue.values()]  # fmt: skip
             if route == ["mission_queue"] and method == "POST":
+                self.post_times.append((time.monotonic(), path))
                 return self._queue(body)
             if route == ["mission_queue"] and method == "DELETE":
                 for e in self.queue.values():
@@ -252,7 +306,8 @@ class MiREmulator:
                 entry = self.queue.get(int(route[1])) if route[1].isdigit() else None
                 if entry is None:
                     return 404, {"error_human": "no such queue entry"}
-                return 200, {k: v for k, v in entry.items() if k not in ("t0", "params")}
+                hidden = ("t0", "params", "t_seen")
+                return 200, {k: v for k, v in entry.items() if k not in hidden}
             return 404, {"error_human": f"no route {method} {path}"}
 
     def _queue(self, body: Any) -> tuple[int, Any]:
@@ -283,7 +338,10 @@ class _MiRHandler(BaseHTTPRequestHandler):
         prefix = "/api/v2.0.0/"
         length = int(self.headers.get("Content-Length") or 0)
         raw = self.rfile.read(length) if length else b""
-        if emu.mode == "drop":
+        dropped = emu.drop_requests > 0
+        if dropped:
+            emu.drop_requests -= 1
+        if emu.mode == "drop" or dropped:
             self.close_connection = True
             self.connection.close()
             return

@@ -12,7 +12,12 @@ Headers: ``Authorization: Basic base64(user + ":" + sha256_hex(password))``,
   Orientation are mission variables; GUID and variable ids in the hardware YAML).
 - ``GET mission_queue/{id}``: polled until ``state`` is "Done" (or "Aborted" /
   "Failed"), with the status checked on every poll for an emergency stop or an error.
-- ``PUT status {"state_id": 4}`` (pause) and ``DELETE mission_queue`` to stop.
+- ``PUT status {"state_id": 4}`` (pause) and ``DELETE mission_queue`` to stop: on
+  every halt, critical error and lost connection, retried ``STOP_RETRIES`` times
+  (a MiR that cannot be reached keeps driving its mission otherwise).
+- ``GET mission_queue``: before a move, a mission of someone else's still Pending or
+  Executing refuses it ("queue_busy"); while ours runs, the robot's state is watched
+  on every poll: paused ("paused", at once, not at the timeout), error, e-stop.
 
 Reads raise :class:`HardwareError` (:class:`MiRConnectionError` when the robot cannot
 be reached); ``move_to`` reports failures as ``MotionResult(False, reason)`` with reason
@@ -35,6 +40,8 @@ from lightgrasp.hardware.protocols import BasePose, HardwareError, MotionResult
 
 STATE_READY, STATE_PAUSE, STATE_ESTOP, STATE_ERROR = 3, 4, 10, 12
 _FAILED = ("Aborted", "Failed", "Cancelled", "Error")
+_ACTIVE = ("Pending", "Executing")
+STOP_RETRIES = 5
 
 
 class MiRConnectionError(HardwareError):
@@ -47,19 +54,25 @@ def auth_header(user: str, password: str) -> str:
     return "Basic " + base64.b64encode(f"{user}:{digest}".encode()).decode("ascii")
 
 
-def mission_payload(goal: BasePose, cfg: MiRConfig) -> dict[str, Any]:
-    """The ``POST mission_queue`` body that drives to ``goal`` (world = MiR map frame)."""
+def mission_payload(
+    goal: BasePose, cfg: MiRConfig, *, max_speed_m_s: float | None = None
+) -> dict[str, Any]:
+    """The ``POST mission_queue`` body that drives to ``goal`` (world = MiR map frame).
+
+    ``max_speed_m_s`` (the robot config's ``speeds.base_m_s``) goes out as the mission
+    variable ``parameters.speed``: the move mission's "Set planner settings" action
+    (maximum speed) must use it. The MiR's acceleration and turn rate are its own
+    settings: the config's base acceleration / yaw rate drive the simulation only."""
     m = cfg.move_mission
     yaw = math.degrees(goal.yaw) if cfg.orientation_units == "deg" else goal.yaw
-    return {
-        "mission_id": m.guid,
-        "priority": m.priority,
-        "parameters": [
-            {"id": m.param_x, "value": round(float(goal.x), 4)},
-            {"id": m.param_y, "value": round(float(goal.y), 4)},
-            {"id": m.param_yaw, "value": round(float(yaw), 3)},
-        ],
-    }
+    params = [
+        {"id": m.param_x, "value": round(float(goal.x), 4)},
+        {"id": m.param_y, "value": round(float(goal.y), 4)},
+        {"id": m.param_yaw, "value": round(float(yaw), 3)},
+    ]
+    if max_speed_m_s is not None:
+        params.append({"id": m.param_speed, "value": round(float(max_speed_m_s), 3)})
+    return {"mission_id": m.guid, "priority": m.priority, "parameters": params}
 
 
 @dataclass(frozen=True)
@@ -181,6 +194,12 @@ class MiRClient:
     def clear_queue(self) -> None:
         self.request("DELETE", "mission_queue")
 
+    def queue(self) -> list[dict[str, Any]]:
+        data = self.request("GET", "mission_queue")
+        if not isinstance(data, list):
+            raise HardwareError("mir: malformed reply to GET mission_queue (not a list)")
+        return [e for e in data if isinstance(e, dict)]
+
     def close(self) -> None:
         self._client.close()
 
@@ -194,10 +213,12 @@ class MiRBase:
         *,
         echo: Callable[[str], None] | None = None,
         sleep: Callable[[float], None] = time.sleep,
+        max_speed_m_s: float | None = None,
     ) -> None:
         self.client = client
         self.cfg = client.cfg
         self.echo = echo
+        self.max_speed_m_s = max_speed_m_s
         self._sleep = sleep
 
     @classmethod
@@ -225,13 +246,23 @@ class MiRBase:
     def resume(self) -> None:
         self.client.set_state(STATE_READY)
 
-    def stop(self) -> None:
-        """Pause the robot and clear the mission queue (best effort)."""
-        for call in (self.pause, self.client.clear_queue):
-            try:
-                call()
-            except HardwareError:
-                pass
+    def stop(self) -> bool:
+        """Pause the robot and clear the mission queue, each retried up to
+        ``STOP_RETRIES`` times (``poll_s`` apart); True when both went through."""
+        done = {"pause": False, "clear": False}
+        for attempt in range(STOP_RETRIES):
+            for name, call in (("pause", self.pause), ("clear", self.client.clear_queue)):
+                if done[name]:
+                    continue
+                try:
+                    call()
+                    done[name] = True
+                except HardwareError:
+                    pass
+            if all(done.values()):
+                return True
+            self._sleep(min(self.cfg.poll_s, 0.2) * (attempt + 1))
+        return False
 
     def move_to(self, goal: BasePose) -> MotionResult:
         vals = (goal.x, goal.y, goal.yaw)
@@ -241,6 +272,7 @@ class MiRBase:
         try:
             return self._move(goal, t0)
         except MiRConnectionError:
+            self.stop()  # a mission may still be driving: pause it as soon as it answers
             return MotionResult(False, "connection_lost", time.monotonic() - t0)
         except HardwareError:
             self.stop()
@@ -259,7 +291,9 @@ class MiRBase:
         why = self._blocked(self.client.status())
         if why is not None:
             return MotionResult(False, why, 0.0)
-        payload = mission_payload(goal, self.cfg)
+        if any(e.get("state") in _ACTIVE for e in self.client.queue()):
+            return MotionResult(False, "queue_busy", 0.0)  # another mission would run first
+        payload = mission_payload(goal, self.cfg, max_speed_m_s=self.max_speed_m_s)
         if self.echo is not None:
             self.echo(f"POST mission_queue {payload}")
         qid = self.client.queue_mission(payload)
@@ -272,7 +306,7 @@ class MiRBase:
             if state in _FAILED:
                 reason = why if why in ("emergency_stop", "base_error") else "mission_aborted"
                 return MotionResult(False, reason, time.monotonic() - t0)
-            if why in ("emergency_stop", "base_error"):
+            if why is not None:  # paused (stays paused), error, e-stop: noticed at once
                 self.stop()
                 return MotionResult(False, why, time.monotonic() - t0)
             if time.monotonic() > deadline:
