@@ -12,6 +12,7 @@ from lightgrasp.perception.detections import Detections
 from lightgrasp.perception.models import YoloDetector
 from lightgrasp.perception.models.files import MODEL_FILES, model_paths
 from lightgrasp.perception.pipeline import PerceptionPipeline, PipelineConfig
+from lightgrasp.perception.stages import DepthFallback
 
 FIX = Path(__file__).resolve().parents[1] / "fixtures"
 NAMES = ("water_bottle", "soup_can")
@@ -43,7 +44,8 @@ class _StubDetector:
 def _pipe(native: str | None, zoom: str | None) -> PerceptionPipeline:
     return PerceptionPipeline(
         "detector+fallback",
-        detector=_StubDetector(native, (192, 320)),
+        masks=DepthFallback(),
+        models={"detector": _StubDetector(native, (192, 320))},
         detector_zoom=None if zoom == "-" else _StubDetector(zoom, (384, 672)),
     )
 
@@ -107,7 +109,8 @@ def test_crop_pipeline_prefers_the_crop_segmenter(tmp_path: Path) -> None:
 def test_always_mode_merges_both_passes() -> None:
     p = PerceptionPipeline(
         "detector+fallback",
-        detector=_StubDetector("water_bottle", (192, 320)),
+        masks=DepthFallback(),
+        models={"detector": _StubDetector("water_bottle", (192, 320))},
         detector_zoom=_StubDetector("soup_can", (384, 672)),
         zoom_mode="always",
     )

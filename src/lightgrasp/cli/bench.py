@@ -10,6 +10,8 @@ from lightgrasp.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from lightgrasp.pipelines import PIPELINES
+
     p = sub.add_parser(
         "bench",
         help="run the Level 1-3 pick-and-pack benchmark in simulation",
@@ -32,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--pipeline",
         default=None,
-        choices=("two-stage-crop", "two-stage-full", "one-stage", "detector+fallback"),
+        choices=PIPELINES,
         help="--perception model: which pipeline (default: task config perception.pipeline)",
     )
     p.add_argument(

@@ -32,7 +32,7 @@ BOX_COLOURS = ((0, 200, 255), (255, 128, 0), (0, 255, 0), (255, 0, 255), (0, 128
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
 
     p = subparsers.add_parser(
         "detect",

@@ -23,7 +23,7 @@ from lightgrasp.errors import InputError
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
 
     p = subparsers.add_parser(
         "evaluate",
@@ -69,7 +69,8 @@ def _emit_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
 def run(args: argparse.Namespace) -> int:
     from lightgrasp.bench.progress import progress_bar
     from lightgrasp.data.evaluate import evaluate_masks
-    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PerceptionPipeline, PipelineConfig
+    from lightgrasp.perception.pipeline import PerceptionPipeline, PipelineConfig
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, check_pipeline
 
     if not args.data.is_dir():
         raise InputError(f"--data {args.data} is not a folder")
@@ -79,8 +80,8 @@ def run(args: argparse.Namespace) -> int:
         return _run_boxes(args)
     results: dict[str, Any] = {}
     for name in args.pipeline or [DEFAULT_PIPELINE]:
-        if name == "one-stage" and args.prompt == "gt":
-            raise InputError("the one-stage pipeline has no prompt: use --prompt detector")
+        if not check_pipeline(name).promptable and args.prompt == "gt":
+            raise InputError(f"the {name} pipeline has no prompt: use --prompt detector")
         pipe = PerceptionPipeline.from_config(
             PipelineConfig(pipeline=name, models_dir=args.models, threads=args.threads)
         )

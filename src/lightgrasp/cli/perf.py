@@ -47,7 +47,7 @@ TARGET_RSS_MB = 400.0
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
 
     p = subparsers.add_parser(
         "perf",
@@ -181,7 +181,7 @@ def _time_frame(pipe: Any, fr: dict[str, Any], robot: Any) -> tuple[dict[str, fl
     res = pipe.run(fr["rgb"], fr["item"], depth=fr["depth"])
     t = dict(res.timings_s)
     used = {"detected": res.target is not None, "model_mask": res.mask is not None}
-    if res.target is None and pipe.pipeline != "one-stage" and gt_mask.any():
+    if res.target is None and pipe.promptable and gt_mask.any():
         ys, xs = np.nonzero(gt_mask)
         box = (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
         seg = pipe.segment(fr["rgb"], box, depth=fr["depth"])

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from lightgrasp.config.loader import ConfigReader, load_yaml
+from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "task.yaml"
 
@@ -18,11 +19,8 @@ class TaskPerceptionConfig:
     segmenter_confidence: float
     posture_method: str
     min_mask_pixels: int
-    pipeline: str = "two-stage-crop"  # one of lightgrasp.perception.pipeline.PIPELINES
+    pipeline: str = DEFAULT_PIPELINE  # a name in lightgrasp.pipelines.PIPELINES
     far_detector_confidence: float = 0.7  # the coarse far view (before the alignment)
-
-
-PIPELINE_CHOICES = ("two-stage-crop", "two-stage-full", "one-stage", "detector+fallback")
 
 
 @dataclass(frozen=True)
@@ -80,7 +78,7 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
         segmenter_confidence=p.number("segmenter_confidence", 0.6, lo=0.0, hi=1.0),
         posture_method=p.string("posture_method", "depth", choices=("depth", "paper")),
         min_mask_pixels=p.integer("min_mask_pixels", 150, lo=1),
-        pipeline=p.string("pipeline", "two-stage-crop", choices=PIPELINE_CHOICES),
+        pipeline=p.string("pipeline", DEFAULT_PIPELINE, choices=tuple(PIPELINES)),
         far_detector_confidence=p.number("far_detector_confidence", 0.7, lo=0.0, hi=1.0),
     )
     p.done()

@@ -27,6 +27,7 @@ import numpy as np
 
 from lightgrasp.data.labels import iou
 from lightgrasp.errors import InputError
+from lightgrasp.pipelines import PIPELINES
 
 PROMPTS = ("gt", "detector")
 
@@ -144,8 +145,9 @@ def evaluate_masks(
     on_frame: Callable[[int, int], None] | None = None,
 ) -> tuple[dict[str, Any], list[MaskSample]]:
     """Score every labelled item of ``split``; returns (summary, samples)."""
-    if prompt == "gt" and getattr(pipeline, "pipeline", "") == "one-stage":
-        raise InputError("the one-stage pipeline has no prompt: use --prompt detector")
+    spec = PIPELINES.get(getattr(pipeline, "pipeline", ""))
+    if prompt == "gt" and spec is not None and not spec.promptable:
+        raise InputError(f"the {spec.name} pipeline has no prompt: use --prompt detector")
     stems = frame_stems(data, split, limit)
     samples: list[MaskSample] = []
     for i, stem in enumerate(stems):

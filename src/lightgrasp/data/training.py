@@ -471,13 +471,15 @@ def runtime_mask_iou(onnx: Path, data_yaml: Path, opts: TrainOptions) -> dict[st
     from lightgrasp.data.evaluate import evaluate_masks
     from lightgrasp.perception.models.yolo import YoloSegmenter
     from lightgrasp.perception.pipeline import PerceptionPipeline
+    from lightgrasp.perception.stages import CropPrompt, FullFramePrompt
 
     root = data_yaml.parent.parent  # DIR/<label set>/data.yaml -> DIR
     if not (root / "instances" / "test").is_dir():
         return {}
     name = "two-stage-crop" if opts.model == "seg-crops" else "two-stage-full"
     seg = YoloSegmenter(onnx, confidence=0.6, agnostic=True, threads=opts.threads)
-    pipe = PerceptionPipeline(name, segmenter=seg, segment_only=True)
+    masks = CropPrompt(seg) if opts.model == "seg-crops" else FullFramePrompt(seg)
+    pipe = PerceptionPipeline(name, masks=masks, models={"segmenter": seg}, detect_role=None)
     summary, _ = evaluate_masks(pipe, root, "test", "gt")
     return dict(summary, pipeline=name)
 

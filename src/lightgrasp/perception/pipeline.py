@@ -1,14 +1,10 @@
 """The perception pipeline: RGB (+ depth) and an item name -> the item's mask, timed.
 
-- ``two-stage-crop`` (default, ours): detector -> the item's best box -> class-agnostic
-  segmenter on a crop around it (``crop_margin``; at least the segmenter's input size /
-  ``crop_max_zoom`` image pixels) -> FastSAM's box-prompt choice among the crop's masks;
-- ``two-stage-full`` (the paper's): detector -> segment everything -> FastSAM's choice;
-- ``one-stage``: one YOLO11-seg over the item classes: detection and mask in one pass;
-- ``detector+fallback``: detector -> depth discontinuity (else GrabCut) inside the box.
-
-Every chosen mask is checked against its box (:func:`validate_mask`). Model files: see
-:mod:`lightgrasp.perception.models.files`.
+A pipeline is a first pass (a detector, with an optional zoom pass, or a one-stage model)
+and a mask stage (:mod:`lightgrasp.perception.stages`); which models and stages a
+pipeline name stands for is in the registry, :mod:`lightgrasp.pipelines` (the builders
+are in :mod:`lightgrasp.perception.builders`). Every chosen mask is checked against its
+box (:func:`validate_mask`). Model files: see :mod:`lightgrasp.perception.models.files`.
 
     pipe = PerceptionPipeline.from_config(PipelineConfig())
     res = pipe.run(rgb, "soup_can", depth=depth)  # res.mask, res.obstacles, res.timings_s
@@ -16,49 +12,52 @@ Every chosen mask is checked against its box (:func:`validate_mask`). Model file
 
 from __future__ import annotations
 
-import time
+import importlib
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from lightgrasp.errors import InputError
 from lightgrasp.perception.detections import Detections
-from lightgrasp.perception.models.files import (
-    DEFAULT_PIPELINE,
-    PIPELINES,
-    ROLES,
-    check_pipeline,
-    require_models,
-)
+from lightgrasp.perception.models.files import require_models
 from lightgrasp.perception.models.letterbox import check_image
 from lightgrasp.perception.models.prompt import (
     MaskCheck,
     MaskLimits,
     MaskRejectedError,
-    box_obstacles,
-    choose_prompted,
-    crop_region,
     validate_mask,
 )
-from lightgrasp.perception.segment_fallback import FALLBACKS, fallback_segment
+from lightgrasp.perception.models.protocols import Detector
+from lightgrasp.perception.segment_fallback import FALLBACKS
+from lightgrasp.perception.stages import STAGES, MaskStage, StageClock, forward
+from lightgrasp.pipelines import (
+    DEFAULT_PIPELINE,
+    PIPELINES,
+    PipelineSpec,
+    check_pipeline,
+    check_precision,
+)
 
 __all__ = [
     "DEFAULT_PIPELINE",
     "PIPELINES",
+    "STAGES",
     "PerceptionPipeline",
     "PerceptionResult",
+    "PipelineBuilder",
     "PipelineConfig",
+    "load_builder",
 ]
 ZOOM_MODES = ("on-miss", "always")
-STAGES = ("preprocess", "detector", "postprocess", "segmenter", "prompt", "fallback")
 
 
 @dataclass(frozen=True)
 class PipelineConfig:
     pipeline: str = DEFAULT_PIPELINE
     models_dir: Path | None = None
+    precision: str = "fp32"  # one of lightgrasp.pipelines.PRECISIONS (the model files)
     detector_confidence: float = 0.7
     # the detectors decode down to this (<= detector_confidence) so that a caller can ask
     # run(..., confidence=c) for a lower threshold, e.g. the task's coarse far view
@@ -82,10 +81,16 @@ class PipelineConfig:
 
     def __post_init__(self) -> None:
         check_pipeline(self.pipeline)
+        check_precision(self.precision)
         if self.zoom_mode not in ZOOM_MODES:
             raise InputError(f"zoom_mode must be one of {ZOOM_MODES}, got {self.zoom_mode!r}")
         if self.fallback not in FALLBACKS:
             raise InputError(f"fallback must be one of {FALLBACKS}, got {self.fallback!r}")
+        if not self.crop_max_zoom > 0 or not self.crop_margin >= 0:
+            raise InputError(
+                f"crop_max_zoom must be > 0 and crop_margin >= 0, got {self.crop_max_zoom}, "
+                f"{self.crop_margin}"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,127 +124,104 @@ class PerceptionResult:
         return 0.0 if self.target is None else float(self.detections.confidence[self.target])
 
 
-class _Clock:
-    def __init__(self) -> None:
-        self.t: dict[str, float] = {}
-        self._t0 = time.perf_counter()
-        self._last = self._t0
-
-    def lap(self, stage: str) -> None:
-        now = time.perf_counter()
-        self.t[stage] = self.t.get(stage, 0.0) + now - self._last
-        self._last = now
-
-    def done(self) -> dict[str, float]:
-        out = {k: self.t[k] for k in STAGES if k in self.t}
-        out["total"] = time.perf_counter() - self._t0
-        return out
+#: ``builder(model paths by role, config) -> PerceptionPipeline`` (see PipelineSpec).
+PipelineBuilder = Callable[[Mapping[str, Path], PipelineConfig], "PerceptionPipeline"]
 
 
-def _union(masks: np.ndarray | None, shape: tuple[int, int]) -> np.ndarray:
-    """All masks together (the caller removes the target's own pixels)."""
-    if masks is None or len(masks) == 0:
-        return np.zeros(shape, bool)
-    return np.asarray(masks.any(axis=0))
+def load_builder(spec: PipelineSpec) -> PipelineBuilder:
+    """Import the builder a spec names (``"module:function"``)."""
+    module, _, attr = spec.builder.partition(":")
+    try:
+        fn = getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as exc:
+        raise InputError(
+            f"pipeline {spec.name}: builder {spec.builder!r} cannot be imported: {exc}"
+        ) from exc
+    if not callable(fn):
+        raise InputError(f"pipeline {spec.name}: builder {spec.builder!r} is not callable")
+    return fn  # type: ignore[no-any-return]
+
+
+def _check_unit(name: str, value: float) -> float:
+    if not 0.0 <= float(value) <= 1.0:
+        raise InputError(f"{name} must be in [0, 1], got {value!r}")
+    return float(value)
 
 
 class PerceptionPipeline:
-    """Runs one of :data:`PIPELINES` on a frame; build with :meth:`from_config`."""
+    """A first pass and a mask stage; build one with :meth:`from_config`.
+
+    ``models``: what the pipeline opened, by role (``detector``, ``segmenter``,
+    ``one-stage``); ``detect_role``: the role whose detections start every :meth:`run`
+    (None: no first pass, only :meth:`segment` with given boxes, e.g. to score a
+    segmenter against true boxes). ``confidence``: detections below it are dropped (None:
+    keep what the model decoded); ``iou``: the NMS threshold when two passes are merged.
+    """
 
     def __init__(
         self,
-        pipeline: str,
+        name: str,
         *,
-        detector: Any = None,
-        segmenter: Any = None,
-        one_stage: Any = None,
-        detector_zoom: Any = None,
+        masks: MaskStage,
+        models: Mapping[str, Detector],
+        detect_role: str | None = "detector",
+        detector_zoom: Detector | None = None,
         zoom_mode: str = "on-miss",
-        crop_margin: float = 0.25,
-        crop_max_zoom: float = 2.0,
-        fallback: str = "auto",
+        iou: float = 0.7,
+        confidence: float | None = None,
         limits: MaskLimits | None = None,
-        min_depth: float = 0.1,
-        max_depth: float = 20.0,
-        segment_only: bool = False,
     ) -> None:
-        """``segment_only``: no detector, only :meth:`segment` with given boxes (e.g. to
-        score a segmenter against true boxes)."""
-        self.pipeline = check_pipeline(pipeline)
-        need = {"detector": detector, "segmenter": segmenter, "one-stage": one_stage}
-        for role in ROLES[pipeline]:
-            if need[role] is None and not (segment_only and role == "detector"):
-                raise InputError(f"the {pipeline} pipeline needs a {role} model")
-        self.detector, self.segmenter, self.one_stage = detector, segmenter, one_stage
-        self.detector_zoom = detector_zoom
+        if not isinstance(name, str) or not name:
+            raise InputError(f"a pipeline needs a name, got {name!r}")
+        if detect_role is not None and detect_role not in models:
+            raise InputError(f"the {name} pipeline needs a {detect_role} model")
         if zoom_mode not in ZOOM_MODES:
             raise InputError(f"zoom_mode must be one of {ZOOM_MODES}, got {zoom_mode!r}")
+        self.pipeline = name
+        self.masks = masks
+        self.models: dict[str, Detector] = dict(models)
+        self.first_pass = None if detect_role is None else self.models[detect_role]
+        self.detector_zoom = detector_zoom
         self.zoom_mode = zoom_mode
-        self.iou = 0.7
-        self.confidence: float | None = None  # detections below are dropped (None: keep all)
-        self.crop_margin = float(crop_margin)
-        if not crop_max_zoom > 0:
-            raise InputError(f"crop_max_zoom must be > 0, got {crop_max_zoom}")
-        self.crop_max_zoom = float(crop_max_zoom)
-        self.fallback = fallback
+        self.iou = _check_unit("iou", iou)
+        self.confidence = None if confidence is None else _check_unit("confidence", confidence)
         self.limits = limits or MaskLimits()
-        self.min_depth, self.max_depth = float(min_depth), float(max_depth)
 
     @classmethod
     def from_config(cls, cfg: PipelineConfig | None = None) -> PerceptionPipeline:
-        """Open the models of ``cfg.pipeline`` (onnxruntime, ``cfg.threads`` threads)."""
-        from lightgrasp.perception.models.yolo import YoloDetector, YoloSegmenter
-
+        """Open the models of ``cfg.pipeline`` (its registered builder, onnxruntime with
+        ``cfg.threads`` threads); :class:`ModelNotInstalledError` for a missing file."""
         c = cfg or PipelineConfig()
-        paths = require_models(c.pipeline, c.models_dir)
-        kw: dict[str, Any] = {"iou": c.iou, "threads": c.threads}
-        det_conf = min(c.detector_confidence, c.decode_confidence or c.detector_confidence)
-        models: dict[str, Any] = {}
-        if "detector" in paths:
-            det = YoloDetector(paths["detector"], confidence=det_conf, **kw)
-            models["detector"] = det
-            if c.zoom_size is not None and det.info.input_shape[2] is None:
-                if tuple(c.zoom_size) != tuple(det.input_size):
-                    models["detector_zoom"] = YoloDetector(
-                        paths["detector"],
-                        confidence=det_conf,
-                        input_size=tuple(c.zoom_size),
-                        **kw,
-                    )
-        if "segmenter" in paths:
-            models["segmenter"] = YoloSegmenter(
-                paths["segmenter"], confidence=c.segmenter_confidence, agnostic=True, **kw
+        spec = check_pipeline(c.pipeline)
+        paths = require_models(c.pipeline, c.models_dir, precision=c.precision)
+        pipe = load_builder(spec)(paths, c)
+        if not isinstance(pipe, cls):
+            raise InputError(
+                f"pipeline {spec.name}: builder {spec.builder} returned "
+                f"{type(pipe).__name__}, not a PerceptionPipeline"
             )
-        if "one-stage" in paths:
-            models["one_stage"] = YoloSegmenter(paths["one-stage"], confidence=det_conf, **kw)
-        pipe = cls(
-            c.pipeline,
-            zoom_mode=c.zoom_mode,
-            crop_margin=c.crop_margin,
-            crop_max_zoom=c.crop_max_zoom,
-            fallback=c.fallback,
-            limits=c.limits,
-            min_depth=c.min_depth,
-            max_depth=c.max_depth,
-            **models,
-        )
-        pipe.iou = c.iou
-        pipe.confidence = c.detector_confidence
         return pipe
 
     @property
-    def class_names(self) -> tuple[str, ...]:
-        model = self.one_stage if self.pipeline == "one-stage" else self.detector
-        return tuple(model.class_names)
+    def detector(self) -> Detector | None:
+        return self.models.get("detector")
 
-    def _forward(self, model: Any, rgb: np.ndarray, clk: _Clock, stage: str, region: Any = None):
-        blob, lb = model.preprocess(rgb, region)
-        clk.lap("preprocess")
-        out = model.infer(blob)
-        clk.lap(stage)
-        dets = model.postprocess(out, lb, rgb.shape[:2])
-        clk.lap("postprocess")
-        return dets
+    @property
+    def segmenter(self) -> Detector | None:
+        return self.models.get("segmenter")
+
+    @property
+    def one_stage(self) -> Detector | None:
+        return self.models.get("one-stage")
+
+    @property
+    def promptable(self) -> bool:
+        """:meth:`segment` works: the mask stage can take a box no detector gave."""
+        return bool(self.masks.promptable)
+
+    @property
+    def class_names(self) -> tuple[str, ...]:
+        return () if self.first_pass is None else tuple(self.first_pass.class_names)
 
     def _check_inputs(self, rgb: np.ndarray, depth: np.ndarray | None) -> np.ndarray:
         img = check_image(rgb)
@@ -260,31 +242,31 @@ class PerceptionPipeline:
         """Detect (and, for ``item``, segment) in an RGB uint8 frame. ``confidence``: the
         detection threshold of this call (default the configured one; the detectors only
         return what they decoded, see ``PipelineConfig.decode_confidence``)."""
-        if self.detector is None and self.one_stage is None:
+        first = self.first_pass
+        if first is None:
             raise InputError("this pipeline was built without a detector: use segment()")
-        clk = _Clock()
+        clk = StageClock()
         img = self._check_inputs(rgb, depth)
         if item is not None and item not in self.class_names:
             raise InputError(
                 f"item {item!r} is not one of the model's classes: {', '.join(self.class_names)}"
             )
-        one = self.pipeline == "one-stage"
         conf = self.confidence if confidence is None else float(confidence)
 
-        def forward(model: Any) -> Detections:
-            d = self._forward(model, img, clk, "detector")
+        def detect(model: Detector) -> Detections:
+            d = forward(model, img, clk, "detector")
             return d if conf is None else d.with_confidence(conf)
 
-        dets = forward(self.one_stage if one else self.detector)
+        dets = detect(first)
         target = None if item is None else dets.best(item)
         zoomed = False
-        zoom = self.detector_zoom is not None and not one
-        if zoom and self.zoom_mode == "always":
-            dets = self.merge_scales(dets, forward(self.detector_zoom))
+        zoom = self.detector_zoom
+        if zoom is not None and self.zoom_mode == "always":
+            dets = self.merge_scales(dets, detect(zoom))
             target = None if item is None else dets.best(item)
             clk.lap("postprocess")
-        elif zoom and target is None and item is not None:
-            zdets = forward(self.detector_zoom)
+        elif zoom is not None and target is None and item is not None:
+            zdets = detect(zoom)
             ztarget = zdets.best(item)
             if ztarget is not None:
                 dets, target, zoomed = zdets, ztarget, True
@@ -304,13 +286,13 @@ class PerceptionPipeline:
         return both[np.sort(np.asarray(keep, dtype=np.int64))]
 
     def segment(
-        self, rgb: np.ndarray, box: Any, *, depth: np.ndarray | None = None
+        self, rgb: np.ndarray, box: Sequence[float] | np.ndarray, *, depth: np.ndarray | None = None
     ) -> PerceptionResult:
         """Segment the object in a given xyxy ``box`` (no detector pass), e.g. a user's box.
-        Not for the one-stage pipeline, whose masks come with its detections."""
-        if self.pipeline == "one-stage":
-            raise InputError("the one-stage pipeline has no separate segmenter to prompt")
-        clk = _Clock()
+        Not for a pipeline whose masks come with its detections (``promptable`` False)."""
+        if not self.promptable:
+            raise InputError(f"the {self.pipeline} pipeline has no separate segmenter to prompt")
+        clk = StageClock()
         img = self._check_inputs(rgb, depth)
         dets = Detections(
             np.asarray(box, np.float32).reshape(1, 4), np.ones(1), np.zeros(1, int), None, ("box",)
@@ -324,47 +306,26 @@ class PerceptionPipeline:
         dets: Detections,
         target: int,
         depth: np.ndarray | None,
-        clk: _Clock,
+        clk: StageClock,
     ) -> PerceptionResult:
         shape = img.shape[:2]
-        box = dets.xyxy[target]
-        segs, k, region, method = None, None, None, ""
-        try:
-            if self.pipeline == "one-stage":
-                method, mask = "one-stage", dets.masks[target]  # type: ignore[index]
-                obstacles = _union(dets.masks, shape)
-            elif self.pipeline == "detector+fallback":
-                mask, method = fallback_segment(
-                    img, box, depth=depth, method=self.fallback,
-                    min_depth=self.min_depth, max_depth=self.max_depth,
-                )  # fmt: skip
-                clk.lap("fallback")
-                obstacles = box_obstacles(dets, target, shape, depth=depth)
-            else:
-                crop = self.pipeline == "two-stage-crop"
-                if crop:
-                    h, w = self.segmenter.input_size
-                    z = self.crop_max_zoom
-                    region = crop_region(
-                        box, shape, margin=self.crop_margin, min_size=(int(h / z), int(w / z))
-                    )
-                method = "crop" if crop else "full"
-                segs = self._forward(self.segmenter, img, clk, "segmenter", region)
-                k = choose_prompted(segs, box)
-                mask = segs.masks[k]  # type: ignore[index]
-                # the segments, and the other detections no segment covers (outside a crop)
-                obstacles = _union(segs.masks, shape) | box_obstacles(
-                    dets, target, shape, segment_boxes=segs.xyxy, depth=depth
-                )
-            check = validate_mask(mask, box, self.limits)
-            clk.lap("prompt")
-        except MaskRejectedError as exc:
-            clk.lap("prompt")
+        prop = self.masks.propose(img, dets, target, depth, clk)
+        rejected, check = prop.rejected, None
+        if prop.mask is not None and rejected is None:
+            try:
+                check = validate_mask(prop.mask, dets.xyxy[target], self.limits)
+            except MaskRejectedError as exc:
+                rejected = exc.reason
+        clk.lap("prompt")
+        segs, k, region = prop.segments, prop.segment_index, prop.region
+        if prop.mask is None or rejected is not None:
             return PerceptionResult(
-                item, dets, target, None, np.zeros(shape, bool), method, clk.done(),
-                segments=segs, segment_index=k, region=region, rejected=exc.reason,
+                item, dets, target, None, np.zeros(shape, bool), prop.method, clk.done(),
+                segments=segs, segment_index=k, region=region,
+                rejected=rejected or "the mask stage gave no mask",
             )  # fmt: skip
+        obstacles = np.zeros(shape, bool) if prop.obstacles is None else prop.obstacles
         return PerceptionResult(
-            item, dets, target, mask, obstacles & ~mask, method, clk.done(),
+            item, dets, target, prop.mask, obstacles & ~prop.mask, prop.method, clk.done(),
             segments=segs, segment_index=k, region=region, check=check,
         )  # fmt: skip
