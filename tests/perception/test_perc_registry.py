@@ -151,16 +151,16 @@ def test_shipped_specs_match_what_their_builders_build(models_dir: Path, name: s
     assert pipe.pipeline == name and set(pipe.models) == set(spec.role_names)
     assert pipe.promptable == spec.promptable
     assert {r: p.name for r, p in model_paths(name, models_dir).items()} == {
-        r: Path(getattr(m, "path")).name for r, m in pipe.models.items()
+        r: Path(m.path).name for r, m in pipe.models.items()
     }
     # thresholds arrive through the constructors
     assert pipe.confidence == 0.4 and pipe.iou == 0.6
     first = pipe.first_pass
-    assert first is not None and getattr(first, "confidence") == 0.2
-    assert getattr(first, "iou") == 0.6
+    assert first is not None and first.confidence == 0.2
+    assert first.iou == 0.6
     if pipe.segmenter is not None:
-        assert getattr(pipe.segmenter, "confidence") == 0.3
-        assert getattr(pipe.segmenter, "agnostic") is True
+        assert pipe.segmenter.confidence == 0.3
+        assert pipe.segmenter.agnostic is True
     assert pipe.detector_zoom is None or pipe.detector_zoom.input_size == (384, 672)
     if not spec.promptable:
         with pytest.raises(InputError, match=f"the {name} pipeline has no separate"):
@@ -210,13 +210,12 @@ def test_bad_roles_builders_and_names_raise(models_dir: Path) -> None:
         PipelineConfig(precision="int4")
     assert model_file_name("a.onnx") == "a.onnx"
     det = (ModelRole("detector", ("tiny_detector.onnx",), ""),)
-    wrong = _spec(name="wrong-builder", builder="lightgrasp.perception.builders:one_stage", roles=det)
+    one = "lightgrasp.perception.builders:one_stage"
+    wrong = _spec(name="wrong-builder", builder=one, roles=det)
     register_pipeline(wrong)  # its builder wants a one-stage model the spec does not list
     try:
         with pytest.raises(InputError, match="needs a one-stage model; its spec lists detector"):
-            PerceptionPipeline.from_config(
-                PipelineConfig(pipeline="wrong-builder", models_dir=FIX)
-            )
+            PerceptionPipeline.from_config(PipelineConfig(pipeline="wrong-builder", models_dir=FIX))
     finally:
         PIPELINES.pop("wrong-builder")
 
