@@ -111,10 +111,8 @@ def test_recipe_toy_pipeline_in_configs_and_the_task(toy) -> None:
     assert pipe.pipeline == "toy-box" and isinstance(pipe.masks, BoxMask)
     res = pipe.segment(RGB, (200, 100, 300, 250))
     assert res.method == "box" and int(res.mask.sum()) == 100 * 150
-    for cmd in ("bench", "perf", "evaluate"):
-        args = build_parser().parse_args([cmd, "--pipeline", "toy-box"] + ["--data", "x"] * (
-            cmd == "evaluate"
-        ))  # fmt: skip
+    for cmd, more in {"bench": [], "perf": [], "evaluate": ["--data", "x"]}.items():
+        args = build_parser().parse_args([cmd, "--pipeline", "toy-box", *more])
         assert args.pipeline in ("toy-box", ["toy-box"])
     data["perception"]["pipeline"] = "three-stage"
     with pytest.raises(InputError, match=r"perception.pipeline.*toy-box"):

@@ -21,9 +21,9 @@ import numpy as np
 from lightgrasp.errors import InputError, NoGraspError
 
 EPILOG = """\
-models (in --models, default $LIGHTGRASP_MODELS or models/): yolo11n_grocery_det.onnx
-(detector), yolo11n_grocery_seg.onnx (class-agnostic segmenter),
-yolo11n_grocery_seg_items.onnx (one-stage). Example:
+models (in --models, default $LIGHTGRASP_MODELS or models/), by pipeline:
+{models}
+example:
   lightgrasp detect frame.png --depth depth.npy --camera camera.json \\
       --item tomato_soup_can --stages /tmp/stages --annotate /tmp/grasp.png
 exit status: 0 found, 1 not detected / mask rejected / no grasp, 2 bad input."""
@@ -34,13 +34,17 @@ BOX_COLOURS = ((0, 200, 255), (255, 128, 0), (0, 255, 0), (255, 0, 255), (0, 128
 def register(subparsers: Any) -> None:
     from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
 
+    models = "\n".join(
+        f"  {s.name}: " + ", ".join(f"{r.role} {' or '.join(r.files)}" for r in s.roles)
+        for s in PIPELINES.values()
+    )
     p = subparsers.add_parser(
         "detect",
         help="detect, segment, estimate the pose and plan the grasp on one image",
         description="Run the perception pipeline (ONNX models, onnxruntime) for one item "
         "on one frame: detection, box-prompted mask, PCA pose and, with depth and the "
         "camera, the grasp command [X, Y, Z, rx, ry, rz].",
-        epilog=EPILOG,
+        epilog=EPILOG.format(models=models),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("image", help="RGB image (PNG / JPEG)")
@@ -49,7 +53,12 @@ def register(subparsers: Any) -> None:
     p.add_argument("--camera", help="camera JSON (intrinsics + cam2base_pose)")
     p.add_argument("--intrinsics", help="fx,fy,cx,cy in pixels (overrides --camera)")
     p.add_argument("--camera-pose", help="cam2base UR pose x,y,z,rx,ry,rz (m, rad)")
-    p.add_argument("--pipeline", choices=PIPELINES, default=DEFAULT_PIPELINE)
+    p.add_argument(
+        "--pipeline",
+        choices=PIPELINES,
+        default=DEFAULT_PIPELINE,
+        help=f"a registered pipeline (default {DEFAULT_PIPELINE}; docs/perception.md)",
+    )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--confidence", type=float, default=0.7, help="detector threshold (0.7)")

@@ -57,7 +57,12 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--frames", type=int, default=50, help="timed runs (default 50, >= 1)")
     p.add_argument("--warmup", type=int, default=3, help="untimed runs first (default 3)")
-    p.add_argument("--pipeline", choices=PIPELINES, default=DEFAULT_PIPELINE)
+    p.add_argument(
+        "--pipeline",
+        choices=PIPELINES,
+        default=DEFAULT_PIPELINE,
+        help=f"a registered pipeline (default {DEFAULT_PIPELINE}; docs/perception.md)",
+    )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--seed", type=int, default=0, help="scene seed of the frames")

@@ -4,8 +4,9 @@
     dets = YoloDetector("models/yolo11n_grocery_det.onnx")(rgb)
 
 Modules: ``letterbox`` (input mapping), ``session`` (onnxruntime session, metadata,
-class names), ``decode`` (raw YOLO outputs -> boxes, NMS, masks), ``yolo`` (the
-adapters), ``prompt`` (FastSAM's box prompt and the mask check).
+class names), ``decode`` (raw YOLO outputs -> boxes, NMS, masks), ``protocols`` (what a
+pipeline needs of a model), ``yolo`` (the adapters), ``prompt`` (FastSAM's box prompt
+and the mask check), ``files`` (the file of each role of a pipeline).
 """
 
 from lightgrasp.perception.models.decode import decode_masks, decode_predictions, nms
@@ -18,16 +19,19 @@ from lightgrasp.perception.models.prompt import (
     crop_region,
     validate_mask,
 )
+from lightgrasp.perception.models.protocols import Detector, Segmenter
 from lightgrasp.perception.models.session import ModelFormatError, ModelInfo, open_session
 from lightgrasp.perception.models.yolo import YoloDetector, YoloSegmenter
 
 __all__ = [
+    "Detector",
     "Letterbox",
     "MaskCheck",
     "MaskLimits",
     "MaskRejectedError",
     "ModelFormatError",
     "ModelInfo",
+    "Segmenter",
     "YoloDetector",
     "YoloSegmenter",
     "choose_prompted",
