@@ -16,6 +16,7 @@ import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -139,7 +140,7 @@ def load_builder(spec: PipelineSpec) -> PipelineBuilder:
         ) from exc
     if not callable(fn):
         raise InputError(f"pipeline {spec.name}: builder {spec.builder!r} is not callable")
-    return fn  # type: ignore[no-any-return]
+    return cast(PipelineBuilder, fn)
 
 
 def _check_unit(name: str, value: float) -> float:
