@@ -6,15 +6,24 @@ import typing
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field
+from pydantic import AfterValidator, Field, WithJsonSchema
 
 from lightgrasp.config.loader import load_yaml, validate
-from lightgrasp.config.types import Int, Num, config_model
+from lightgrasp.config.types import Int, Num, Str, config_model
+from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, check_pipeline
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "task.yaml"
 
-Pipeline = Literal["two-stage-crop", "two-stage-full", "one-stage", "detector+fallback"]
-PIPELINE_CHOICES: tuple[str, ...] = typing.get_args(Pipeline)
+
+def _registered(name: str) -> str:
+    check_pipeline(name)  # InputError (a ValueError) naming the choices
+    return name
+
+
+# Checked against the registry when a config is read, so a registered pipeline is valid.
+Pipeline = typing.Annotated[
+    Str, AfterValidator(_registered), WithJsonSchema({"type": "string", "enum": list(PIPELINES)})
+]
 Confidence = typing.Annotated[Num, Field(ge=0.0, le=1.0)]
 
 
@@ -27,7 +36,7 @@ class TaskPerceptionConfig:
     segmenter_confidence: Confidence = Field(0.6, description="segmenter threshold")
     posture_method: Literal["depth", "paper"] = Field("depth", description="upright / lying")
     min_mask_pixels: Int = Field(150, ge=1, description="smaller masks count as not detected")
-    pipeline: Pipeline = Field("two-stage-crop", description="perception pipeline")
+    pipeline: Pipeline = Field(DEFAULT_PIPELINE, description="perception pipeline")
     far_detector_confidence: Confidence = Field(
         0.7, description="threshold of the coarse far view (before the alignment)"
     )
