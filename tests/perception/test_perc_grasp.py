@@ -256,7 +256,7 @@ def test_bad_shapes(can_scene):
 
 
 def _camera_box():
-    from lightgrasp.task.pick import wrist_camera_box
+    from lightgrasp.task.poses import wrist_camera_box
 
     return wrist_camera_box(load_robot_config())
 

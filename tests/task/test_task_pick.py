@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lightgrasp.task import Outcome, State
-from lightgrasp.task.pick import upright_tool_rotation, wrist_turn_to
+from lightgrasp.task.poses import upright_tool_rotation, wrist_turn_to
 
 
 def test_one_item_is_delivered_through_every_state(make_rig) -> None:
@@ -39,7 +39,7 @@ def test_one_item_is_delivered_through_every_state(make_rig) -> None:
     assert close["force_n"] == pytest.approx(max(20.0, 80.0 * 0.337))
     # released fully open; the arm rose above the placed items before swinging back
     assert rig.world.gripper.width_mm() > 84.0
-    table_in_arm = rig.task.site.table_top_z - rig.task._arm2world()[2, 3]
+    table_in_arm = rig.task.site.table_top_z - rig.task.arm2world()[2, 3]
     last_linear = [g for g in gates if g["command"] == "move_l"][-1]
     assert last_linear["tcp"][2] == pytest.approx(table_in_arm + 0.30, abs=1e-6)
     assert gates[-1]["command"] == "move_j"

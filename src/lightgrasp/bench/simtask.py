@@ -1,5 +1,5 @@
-"""The real task on a simulated robot: one place that wires a ``SimWorld``'s devices,
-the motion gate, a perceiver and the event log into a ``PickAndPlace``."""
+"""The real task on a simulated robot: a ``SimWorld`` with the task of
+:func:`lightgrasp.task.build.build_task` on top."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from lightgrasp.config.items import ItemCatalogue
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.config.world import WorldConfig
-from lightgrasp.kinematics import arm_from_config
 from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
+from lightgrasp.task.build import build_task
 from lightgrasp.task.site import site_from_world
 
 
@@ -44,26 +44,21 @@ def build_sim_task(
     perceiver: Any = None,
     camera: Any = None,
 ) -> SimTask:
-    """World from ``scene`` with the arm in the observe pose, the gated arm, and the task
+    """World from ``scene`` with the arm in the observe pose, and the task on it
     (oracle perception unless ``perceiver`` is given; ``camera`` wraps the sim camera)."""
     from lightgrasp.sim import SimWorld
 
     site = site_from_world(world_cfg)
     world = SimWorld(robot_cfg, world_cfg, catalogue, scene, q_init=site.observe_q_array)
     log = EventLog(clock=lambda: world.sim_time)
-    model = arm_from_config(robot_cfg.arm)
-    gated = GatedArm(world.arm, robot_cfg, model, log)
-    task = PickAndPlace(
-        arm=gated,
-        gripper=world.gripper,
-        base=world.base,
-        camera=camera(world) if camera is not None else world.camera,
-        perceiver=perceiver or OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels),
+    task = build_task(
+        world,
         robot_cfg=robot_cfg,
-        arm_model=model,
         task_cfg=task_cfg,
         site=site,
+        perceiver=perceiver or OraclePerceiver(min_pixels=task_cfg.perception.min_mask_pixels),
         log=log,
         item_masses_kg=catalogue.masses_kg(),
+        camera=camera(world) if camera is not None else None,
     )
-    return SimTask(world, task, gated, log)
+    return SimTask(world, task, task.arm, log)

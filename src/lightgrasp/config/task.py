@@ -44,6 +44,15 @@ class MotionConfig:
     grip_force_n: float
     grip_force_per_kg_n: float
     settle_s: float
+    # Named constants of the motion sequence (the defaults are the values it always used).
+    recover_lift_m: float = 0.05  # after a failure: rise this much first
+    recover_back_m: float = 0.10  # ... then back off this much (horizontally)
+    carry_pull_in_m: float = 0.05  # the carry pose pulled this much towards the base
+    carry_envelope_margin_m: float = 0.05  # ... but kept this far inside the envelope
+    place_above_fraction: float = 0.6  # above-slot height, x pregrasp_distance_m
+    return_rise_m: float = 0.02  # a front grasp's back-off also rises this much
+    reposition_step_m: float = 0.15  # sideways step of a detection retry
+    min_depth_pixels: int = 20  # fewer valid depth pixels in the mask: a depth fault
 
 
 @dataclass(frozen=True)
@@ -103,6 +112,14 @@ def task_config_from_dict(data: dict[str, Any], *, source: str = "task config") 
         grip_force_n=m.number("grip_force_n", 20.0, lo=0.0, hi=2000.0),
         grip_force_per_kg_n=m.number("grip_force_per_kg_n", 0.0, lo=0.0, hi=2000.0),
         settle_s=m.number("settle_s", 0.3, lo=0.0, hi=10.0),
+        recover_lift_m=m.number("recover_lift_m", 0.05, lo=0.0, hi=0.5),
+        recover_back_m=m.number("recover_back_m", 0.10, lo=0.0, hi=0.5),
+        carry_pull_in_m=m.number("carry_pull_in_m", 0.05, lo=0.0, hi=0.5),
+        carry_envelope_margin_m=m.number("carry_envelope_margin_m", 0.05, lo=0.0, hi=0.5),
+        place_above_fraction=m.number("place_above_fraction", 0.6, lo=0.0, hi=5.0),
+        return_rise_m=m.number("return_rise_m", 0.02, lo=0.0, hi=0.5),
+        reposition_step_m=m.number("reposition_step_m", 0.15, lo=0.0, hi=1.0),
+        min_depth_pixels=m.integer("min_depth_pixels", 20, lo=1),
     )
     m.done()
     r = top.section("retries")

@@ -85,6 +85,11 @@ class Grasp:
     rejected: tuple[str, ...] = ()  # candidates tried before this one, with reasons
     notes: tuple[str, ...] = ()
 
+    @property
+    def from_above(self) -> bool:
+        """True for a top grasp: the approach points down (more than 60 deg below level)."""
+        return bool(self.approach[2] < -0.5)
+
 
 def _check_unit_horizontal(v: Sequence[float], name: str) -> np.ndarray:
     a = np.asarray(v, dtype=float)

@@ -135,6 +135,8 @@ class SimArm:
             w.step(1)
             if w._contact_event is not None:
                 return self._stopped(t0, Q[max(k - BACKOFF_STEPS, 0)])
+            if w.halt_requested():
+                return self._halted(t0)
         d.ctrl[pa] = q_goal
         d.ctrl[va] = 0.0
         for _ in range(int(w.world_cfg.sim.settle_timeout_s / w.dt)):
@@ -146,7 +148,14 @@ class SimArm:
             w.step(1)
             if w._contact_event is not None:
                 return self._stopped(t0, Q[-1])
+            if w.halt_requested():
+                return self._halted(t0)
         return MotionResult(True, "", w.sim_time - t0)
+
+    def _halted(self, t0: float) -> MotionResult:
+        """A halt between two physics steps: hold where the arm is."""
+        self._hold()
+        return MotionResult(False, "halted", self._w.sim_time - t0)
 
     def _stopped(self, t0: float, q_back: np.ndarray) -> MotionResult:
         """Protective stop: back off along the path a little (the UR's brakes and joint
@@ -245,6 +254,9 @@ class SimGripper:
                     ctrl = target
             d.ctrl[w.grip_act] = ctrl
             w.step(1)
+            if w.halt_requested():  # hold the fingers where they are
+                d.ctrl[w.grip_act] = float(np.mean(d.qpos[w.finger_qadr]))
+                break
             quiet = quiet + 1 if (ctrl == target and abs(sdot) < 1e-3) else 0
             if quiet >= 15:
                 break
@@ -303,6 +315,9 @@ class SimBase:
                 self.stop()
                 self.last_contact = w.take_contact_event()
                 return MotionResult(False, "contact", w.sim_time - t0)
+            if w.halt_requested():
+                self.stop()
+                return MotionResult(False, "halted", w.sim_time - t0)
         goal_q = p0 + delta
         d.ctrl[pa] = goal_q
         d.ctrl[va] = 0.0
@@ -311,4 +326,7 @@ class SimBase:
             if np.max(np.abs(err)) < 1e-3 and np.max(np.abs(d.qvel[w.base_dadr])) < 5e-3:
                 break
             w.step(1)
+            if w.halt_requested():
+                self.stop()
+                return MotionResult(False, "halted", w.sim_time - t0)
         return MotionResult(True, "", w.sim_time - t0)

@@ -54,6 +54,10 @@ class ContactEvent:
     time_s: float
 
 
+
+def _never() -> bool:
+    return False
+
 class SimWorld:
     """The simulated benchmark world.
 
@@ -103,6 +107,7 @@ class SimWorld:
         mujoco.mj_forward(self.model, d)
 
         self._hooks: list[Callable[[SimWorld], None]] = []
+        self._halt_requested: Callable[[], bool] = _never
         self.arm = SimArm(self)
         self.gripper = SimGripper(self)
         self.base = SimBase(self)
@@ -214,6 +219,25 @@ class SimWorld:
                     self._contact_event = ContactEvent(
                         self.model.geom(a).name, self.model.geom(b).name, f, self.sim_time
                     )
+
+    def set_robot_pose(self, base: BasePose, q: np.ndarray, *, refresh: bool = True) -> None:
+        """Put the base at ``base`` and the arm at joints ``q`` without physics (rendering a
+        view); ``refresh`` recomputes the kinematics and cameras at once."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise InputError(f"arm joints must be 6 finite values, got {q!r}")
+        self.data.qpos[self.base_qadr] = (base.x, base.y, base.yaw)
+        self.data.qpos[self.arm_qadr] = q
+        if refresh:
+            self.refresh()
+
+    def watch_halt(self, requested: Callable[[], bool]) -> None:
+        """The arm, gripper and base poll ``requested()`` between physics steps and stop
+        where they are once it is true (the task's halt signal, set from any thread)."""
+        self._halt_requested = requested
+
+    def halt_requested(self) -> bool:
+        return self._halt_requested()
 
     # ------------------------------------------------------------------ fault hooks
     def add_step_hook(self, hook: Callable[[SimWorld], None]) -> None:

@@ -20,7 +20,7 @@ from lightgrasp.kinematics import (
     forward,
 )
 from lightgrasp.task.events import EventLog
-from lightgrasp.task.outcomes import UnsafeCommandError
+from lightgrasp.task.outcomes import Refusal, UnsafeCommandError
 
 
 class GatedArm:
@@ -54,44 +54,55 @@ class GatedArm:
     def stop(self) -> None:
         self._arm.stop()
 
-    def halt(self, reason: str) -> None:
-        """Refuse every later command (camera fault, critical error, emergency stop)."""
-        self._arm.stop()
+    def halt(self, reason: str, *, stop: bool = True, **fields: object) -> None:
+        """Refuse every later command (camera fault, critical error, emergency stop), then
+        stop the arm (``stop=False``: the caller's thread may not touch the device; the
+        device notices the halt itself). Called by :class:`~lightgrasp.task.halt.HaltSwitch`."""
         self.halted = reason
-        self._log.add("halt", reason=reason)
+        self._log.add("halt", reason=reason, **fields)
+        if stop:
+            self._arm.stop()
 
     # -- checks ----------------------------------------------------------------------
-    def _refuse(self, cmd: str, why: str, **fields: object) -> UnsafeCommandError:
+    def _refuse(self, cmd: str, why: str, refusal: Refusal, **fields: object) -> UnsafeCommandError:
         self._log.add("gate", command=cmd, verdict="refused", reason=why, **fields)
         self.commands.append({"command": cmd, "verdict": "refused", "reason": why})
-        return UnsafeCommandError(why)
+        return UnsafeCommandError(why, refusal)
 
     def _check_common(self, cmd: str, speed: float, acc: float, vmax: float, amax: float) -> None:
         if self.halted is not None:
-            raise self._refuse(cmd, f"halted ({self.halted}): no further motion")
+            raise self._refuse(cmd, f"halted ({self.halted}): no further motion", Refusal.HALTED)
         if not (np.isfinite(speed) and np.isfinite(acc)) or speed <= 0 or acc <= 0:
-            raise self._refuse(cmd, f"speed/acceleration must be positive, got {speed}, {acc}")
+            raise self._refuse(
+                cmd, f"speed/acceleration must be positive, got {speed}, {acc}", Refusal.SPEED
+            )
         if speed > vmax + 1e-12 or acc > amax + 1e-12:
             raise self._refuse(
-                cmd, f"speed {speed} / acceleration {acc} above the limits {vmax} / {amax}"
+                cmd,
+                f"speed {speed} / acceleration {acc} above the limits {vmax} / {amax}",
+                Refusal.SPEED,
             )
 
     def _check_q(self, cmd: str, q: np.ndarray) -> None:
         q = np.asarray(q, dtype=float)
         if q.shape != (6,) or not np.all(np.isfinite(q)):
-            raise self._refuse(cmd, f"joint target must be 6 finite values, got {q!r}")
+            raise self._refuse(
+                cmd, f"joint target must be 6 finite values, got {q!r}", Refusal.BAD_TARGET
+            )
         lim = np.asarray(self._model.joint_limits, dtype=float)
         bad = np.nonzero((q < lim[:, 0] - 1e-9) | (q > lim[:, 1] + 1e-9))[0]
         if bad.size:
             j = int(bad[0])
-            raise self._refuse(cmd, f"joint {j + 1} target {q[j]:.3f} rad outside its limits")
+            why = f"joint {j + 1} target {q[j]:.3f} rad outside its limits"
+            raise self._refuse(cmd, why, Refusal.JOINT_LIMITS)
 
     def _check_tcp(self, cmd: str, flange2base: np.ndarray) -> np.ndarray:
         tcp2base = flange2base @ self._flange2tcp
         try:
             check_envelope(tcp2base[:3, 3], self._cfg.envelope)
         except OutOfEnvelopeError as exc:
-            raise self._refuse(cmd, str(exc), tcp=matrix_to_pose(tcp2base)) from exc
+            tcp = matrix_to_pose(tcp2base)
+            raise self._refuse(cmd, str(exc), Refusal.ENVELOPE, tcp=tcp) from exc
         return tcp2base
 
     # -- commands ----------------------------------------------------------------

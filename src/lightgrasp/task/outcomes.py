@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import StrEnum
 
-from lightgrasp.errors import LightgraspError
+from lightgrasp.errors import InputError, LightgraspError
 
 
 class Outcome(StrEnum):
@@ -39,6 +40,63 @@ class State(StrEnum):
     RETURN = "return"
     DONE = "done"
     FAULT = "fault"
+    RECOVER = "recover"
+
+
+class MotionFailure(StrEnum):
+    """Why a motion command did not complete (``MotionResult.reason`` of the devices)."""
+
+    CONTACT = "contact"
+    PROTECTIVE_STOP = "protective_stop"
+    EMERGENCY_STOP = "emergency_stop"
+    NO_IK = "no_ik"
+    HALTED = "halted"  # a halt (any source) interrupted the motion
+    OTHER = "other"  # anything else a driver reports (timeouts, lost connections...)
+
+    @classmethod
+    def of(cls, reason: str) -> MotionFailure:
+        try:
+            return cls(reason)
+        except ValueError:
+            return cls.OTHER
+
+    @property
+    def outcome(self) -> Outcome:
+        """The attempt's outcome for this failure (the task gives HALTED the outcome the
+        halt stands for)."""
+        if self is MotionFailure.NO_IK:
+            return Outcome.UNREACHABLE
+        if self is MotionFailure.OTHER:
+            return Outcome.CRITICAL_ERROR
+        return Outcome.EMERGENCY_STOP
+
+
+class Refusal(StrEnum):
+    """Why the motion gate refused a command."""
+
+    HALTED = "halted"  # after a halt nothing moves
+    SPEED = "speed"  # speed / acceleration not positive or above the limits
+    JOINT_LIMITS = "joint_limits"
+    ENVELOPE = "envelope"
+    BAD_TARGET = "bad_target"  # not 6 finite joint values
+
+    @property
+    def outcome(self) -> Outcome:
+        """Targets the arm cannot take are unreachable; a speed above the limits is a
+        configuration error (human intervention); a halt keeps the halt's outcome."""
+        if self is Refusal.SPEED:
+            return Outcome.CRITICAL_ERROR
+        if self is Refusal.HALTED:
+            return Outcome.EMERGENCY_STOP
+        return Outcome.UNREACHABLE
+
+
+@dataclass(frozen=True)
+class Ended:
+    """What a state returns to end the attempt: its outcome and why."""
+
+    outcome: Outcome
+    reason: str = ""
 
 
 class TaskFault(LightgraspError):
@@ -52,3 +110,12 @@ class TaskFault(LightgraspError):
 
 class UnsafeCommandError(LightgraspError):
     """The motion gate refused a command (outside the envelope, limits or speeds)."""
+
+    def __init__(self, why: str, refusal: Refusal = Refusal.ENVELOPE) -> None:
+        super().__init__(why)
+        self.refusal = refusal
+
+
+class ValueRangeError(InputError):
+    """A sensor value or a value computed from one (depth, grasp point, joint reading or
+    solution) outside its permissible range: fallback 4 (retry, then critical_error)."""

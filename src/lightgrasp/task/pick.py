@@ -3,104 +3,52 @@
 One call of :meth:`PickAndPlace.run_item` is one attempt: detect from the start pose
 (~1.5 m), align the base to the designed distance, detect again, plan a width-aware
 grasp, approach, grasp, lift, carry to the table, place in the next free slot and
-return. Every state change, detection and motion command is logged; every arm command
-passes the :class:`~lightgrasp.task.gate.GatedArm`.
+return. The states, their methods and transitions are the table of
+:mod:`lightgrasp.task.machine`; the poses come from :mod:`lightgrasp.task.geometry`.
+Every state change, detection and motion command is logged; every arm command passes
+the :class:`~lightgrasp.task.gate.GatedArm`; every stop goes through the task's
+:class:`~lightgrasp.task.halt.HaltSwitch`.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
-from lightgrasp.errors import DepthError, InputError, NoGraspError, PerceptionError
-from lightgrasp.geometry import (
-    invert,
-    make_transform,
-    matrix_to_pose,
-    rot_z,
-    transform_points,
-)
-from lightgrasp.hardware.protocols import (
-    BasePose,
-    Camera,
-    CameraUnavailableError,
-    Frame,
-    Gripper,
-    HardwareError,
-    MobileBase,
-)
-from lightgrasp.kinematics import (
-    ArmModel,
-    NoSolutionError,
-    OutOfEnvelopeError,
-    check_envelope,
-    inverse,
-    mobile2arm_base,
-    mobile2world,
-)
-from lightgrasp.perception import (
-    Grasp,
-    ObjectPoints,
-    ObjectPose2D,
-    estimate_pose,
-    object_points,
-    plan_grasp,
-)
+from lightgrasp.errors import DepthError, InputError, PerceptionError
+from lightgrasp.geometry import invert, matrix_to_pose, rot_z, transform_points
+from lightgrasp.hardware.protocols import BasePose, Camera, Gripper, HardwareError, MobileBase
+from lightgrasp.kinematics import ArmModel, OutOfEnvelopeError, check_envelope
+from lightgrasp.perception import Grasp
+from lightgrasp.task import geometry as geo
+from lightgrasp.task import sensing
+from lightgrasp.task.attempt import Attempt, AttemptResult, Detection, need
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
-from lightgrasp.task.outcomes import Outcome, State, TaskFault, UnsafeCommandError
-from lightgrasp.task.perceivers import ItemNotFoundError, ItemObservation, Perceiver
-from lightgrasp.task.poses import (
-    midway,
-    upright_tool_rotation,
-    wrist_camera_box,
-    wrist_turn_to,
+from lightgrasp.task.halt import HaltSwitch
+from lightgrasp.task.machine import FIRST, HALTING, TABLE, StateSpec
+from lightgrasp.task.outcomes import (
+    Ended,
+    MotionFailure,
+    Outcome,
+    Refusal,
+    State,
+    TaskFault,
+    UnsafeCommandError,
+    ValueRangeError,
 )
+from lightgrasp.task.perceivers import Perceiver
+from lightgrasp.task.poses import midway, wrist_camera_box, wrist_turn_to
 from lightgrasp.task.site import Site
 
-T = TypeVar("T")
+Step = State | Ended
 
-
-@dataclass
-class Detection:
-    """One detection: the frame, what was seen and where (arm base and world)."""
-
-    frame: Frame
-    observation: ItemObservation
-    cam2base: np.ndarray
-    P_base: np.ndarray  # item centre (median of its 3D points), arm base frame
-    P_world: np.ndarray
-    time_s: float  # frame in hand -> observation + 3D position
-    pose2d: ObjectPose2D | None = None  # the mask's PCA pose
-    points: ObjectPoints | None = None  # its 3-D points (the grasp planner reuses them)
-
-
-@dataclass
-class AttemptResult:
-    """What the task believes happened (the benchmark checks the world separately)."""
-
-    item: str
-    outcome: Outcome
-    reason: str = ""
-    exec_time_s: float | None = None  # image captured -> grasp pose generated
-    perception_times_s: list[float] = field(default_factory=list)
-    grasp: Grasp | None = None
-    camera_side: str = ""
-    near: Detection | None = None
-    last_frame: Frame | None = None  # the attempt's last captured frame (any view)
-    last_cam2base: np.ndarray | None = None  # its camera pose when it was captured
-    states: list[str] = field(default_factory=list)
-    extra: dict[str, Any] = field(default_factory=dict)
-
-
-class ValueRangeError(InputError):
-    """A computed value (depth, grasp point, joint solution) outside its permissible range."""
+__all__ = ["AttemptResult", "Detection", "PickAndPlace", "ValueRangeError"]
 
 
 class PickAndPlace:
@@ -120,6 +68,7 @@ class PickAndPlace:
         site: Site,
         log: EventLog,
         item_masses_kg: Mapping[str, float] | None = None,
+        halt: HaltSwitch | None = None,
     ) -> None:
         self.arm = arm
         self.gripper = gripper
@@ -133,14 +82,20 @@ class PickAndPlace:
         self.log = log
         self.item_masses_kg = dict(item_masses_kg or {})
         self.next_slot = 0
-        self.halted: Outcome | None = None
-        self._mobile2arm = mobile2arm_base(robot_cfg)
+        self.halt_switch = halt if halt is not None else HaltSwitch(arm=arm, base=base, log=log)
         self._camera_box = wrist_camera_box(robot_cfg)
 
-    # ------------------------------------------------------------------ helpers
-    def _enter(self, result: AttemptResult, state: State, **fields: Any) -> None:
-        result.states.append(state.value)
-        self.log.add("state", state=state.value, item=result.item, **fields)
+    # ------------------------------------------------------------------ public
+    @property
+    def halted(self) -> Outcome | None:
+        """The outcome the robot halted for (None: not halted)."""
+        return self.halt_switch.outcome
+
+    def halt(
+        self, reason: str, *, outcome: Outcome = Outcome.EMERGENCY_STOP, source: str = "task"
+    ) -> bool:
+        """The halt path (see :class:`HaltSwitch`): any thread, any stop source."""
+        return self.halt_switch.halt(reason, outcome=outcome, source=source)
 
     def grip_force(self, item: str) -> float:
         """Squeeze force (N) for ``item``: ``motion.grip_force_n``, more for heavy items
@@ -150,66 +105,346 @@ class PickAndPlace:
         lo, hi = self.robot.gripper.force_n
         return float(min(max(force, lo), hi))
 
-    def _arm2world(self) -> np.ndarray:
-        return mobile2world(self.base.pose()) @ self._mobile2arm
+    def arm2world(self) -> np.ndarray:
+        """Arm base frame -> world where the base is now."""
+        return geo.arm2world(self.base.pose(), self.robot)
 
-    def _capture(self, result: AttemptResult) -> Frame:
-        """Left sensor first, then the right one; neither -> camera_fault (halt)."""
-        primary = self.cfg.perception.camera_side
-        sides = [primary, "right" if primary == "left" else "left"]
-        for side in sides:
-            if not self.camera.available(side):  # type: ignore[arg-type]
-                self.log.add("camera", side=side, available=False)
-                continue
+    def near_view_tcp(self, P_base: np.ndarray) -> np.ndarray:
+        """TCP pose that puts the left camera on the line of sight to ``P_base``."""
+        return geo.near_view_tcp(P_base, self.robot, self.cfg.alignment.near_view_distance_m)
+
+    def pose_summary(self, grasp: Grasp) -> dict[str, Any]:
+        return {
+            "command": matrix_to_pose(grasp.tcp2base).tolist(),
+            "strategy": grasp.strategy,
+            "posture": grasp.posture,
+        }
+
+    # ------------------------------------------------------------------ the attempt
+    def run_item(self, item: str) -> AttemptResult:
+        result = AttemptResult(item=item, outcome=Outcome.DELIVERED)
+        if self.halted is not None:
+            result.outcome = self.halted
+            result.reason = "robot halted earlier in this run: no further motion"
+            return result
+        ended = self._run(Attempt(item, result))
+        if self.halt_switch.is_set() and ended.outcome not in (Outcome.DELIVERED, *HALTING):
+            ended = self._halt_ended()  # halted from outside while the attempt failed
+        result.outcome, result.reason = ended.outcome, ended.reason
+        self.log.add("outcome", item=item, outcome=result.outcome.value, reason=result.reason)
+        if result.outcome.halts:
+            self.halt(result.outcome.value, outcome=result.outcome)
+            self._enter(result, State.FAULT, outcome=result.outcome.value)
+        elif result.outcome is not Outcome.DELIVERED:
+            self._recover(result)
+        return result
+
+    def _run(self, at: Attempt) -> Ended:
+        """The state loop: each state's method returns the next state or the outcome."""
+        state, retries = FIRST, {}
+        while True:
+            spec = TABLE[state]
             try:
-                frame = self.camera.capture(side)  # type: ignore[arg-type]
-            except CameraUnavailableError as exc:
-                self.log.add("camera", side=side, available=False, error=str(exc))
-                continue
-            if side != primary:
-                self.log.add("fallback", what="camera", used=side)
-            result.camera_side = side
-            result.last_frame = frame
-            result.last_cam2base = self.arm.flange_pose() @ frame.cam2flange
-            return frame
-        raise TaskFault(Outcome.CAMERA_FAULT, "no camera sensor available: maintenance required")
+                self._check_halt()
+                self._enter(at.result, state, **self._state_fields(state))
+                step = getattr(self, spec.method)(at)
+            except (DepthError, ValueRangeError) as exc:
+                step = self._value_fault(spec, exc, retries)
+            except TaskFault as fault:
+                return Ended(fault.outcome, fault.reason)
+            except UnsafeCommandError as exc:
+                return self._refused(exc)
+            except HardwareError as exc:  # a device stopped answering or reported a fault
+                return Ended(Outcome.CRITICAL_ERROR, f"hardware fault: {exc}")
+            except InputError as exc:  # not a sensor value: a bug in our own code
+                self.halt(f"internal error: {exc}", outcome=Outcome.CRITICAL_ERROR,
+                          source="internal")  # fmt: skip
+                raise
+            if isinstance(step, Ended):
+                if step.outcome not in spec.ends:
+                    raise RuntimeError(f"state {state.value} may not end in {step.outcome}")
+                return step
+            if step not in spec.next:
+                raise RuntimeError(f"state {state.value} may not go to {step}")
+            state = step
 
-    def _detect(self, result: AttemptResult, item: str, *, coarse: bool = False) -> Detection:
-        """One detection; ``coarse`` (the far view) uses ``far_detector_confidence``."""
-        frame = self._capture(result)
+    def _state_fields(self, state: State) -> dict[str, Any]:
+        return {"slot": self.next_slot} if state is State.PLACE else {}
+
+    def _enter(self, result: AttemptResult, state: State, **fields: Any) -> None:
+        result.states.append(state.value)
+        self.log.add("state", state=state.value, item=result.item, **fields)
+
+    def _value_fault(self, spec: StateSpec, exc: Exception, retries: dict[str, int]) -> Step:
+        """Fallback 4: a value out of its permissible range stops the arm and the step
+        is retried (``retries.value_retries`` times); then critical_error. A state
+        without a retry group ends in critical_error at once."""
+        if spec.retry_to is None:
+            return Ended(Outcome.CRITICAL_ERROR, f"value out of range: {exc}")
+        allowed = self.cfg.retries.value_retries
+        n = retries[spec.value_retry] = retries.get(spec.value_retry, 0) + 1
+        self.arm.stop()
+        self.log.add("value_fault", what=spec.value_retry, attempt=n, reason=str(exc))
+        if n <= allowed:
+            return spec.retry_to
+        raise TaskFault(
+            Outcome.CRITICAL_ERROR,
+            f"{spec.value_retry}: value out of range after {allowed} automated retr"
+            f"{'y' if allowed == 1 else 'ies'}: {exc}",
+        )
+
+    def _refused(self, exc: UnsafeCommandError) -> Ended:
+        """A gate refusal: unreachable for targets the arm cannot take, the halt's own
+        outcome after a halt, critical_error for a speed above the limits."""
+        if exc.refusal is Refusal.HALTED:
+            return self._halt_ended()
+        if exc.refusal.outcome is Outcome.UNREACHABLE:
+            return Ended(Outcome.UNREACHABLE, f"no possible solutions: {exc}")
+        return Ended(exc.refusal.outcome, f"refused by the motion gate: {exc}")
+
+    def _halt_ended(self) -> Ended:
+        sw = self.halt_switch
+        return Ended(sw.outcome or Outcome.EMERGENCY_STOP, sw.reason or "halted")
+
+    def _check_halt(self) -> None:
+        if self.halt_switch.is_set():
+            ended = self._halt_ended()
+            raise TaskFault(ended.outcome, ended.reason)
+
+    # ------------------------------------------------------------------ the states
+    def _detect_far(self, at: Attempt) -> Step:
+        far = self._detect_with_retries(at, near=False)
+        if isinstance(far, Ended):
+            return far
+        at.far = far
+        at.result.perception_times_s.append(far.time_s)
+        return State.ALIGN_BASE
+
+    def _align_base(self, at: Attempt) -> Step:
+        """Put the arm in the near-view pose for where the item will be (in free space),
+        then drive the base to the designed distance."""
+        a, far = self.cfg.alignment, need(at.far, "far detection")
+        goal = geo.base_goal_for(
+            far.P_world, self.site.shelf_yaw, a.designed_x_m, a.designed_y_m, self.robot
+        )
+        P_expected = np.array([a.designed_x_m, a.designed_y_m, far.P_base[2]])
+        self._move_j(self._ik(self.near_view_tcp(P_expected), self.arm.joint_positions()))
+        self._move_base(goal)
+        return State.DETECT_NEAR
+
+    def _detect_near(self, at: Attempt) -> Step:
+        near = self._detect_with_retries(at, near=True)
+        if isinstance(near, Ended):
+            return near
+        at.near = at.result.near = near
+        return State.PLAN_GRASP
+
+    def _plan_grasp(self, at: Attempt) -> Step:
+        """Plan the grasp, check it against the sensor range, the envelope and the IK."""
+        near, result = need(at.near, "near detection"), at.result
         t0 = time.perf_counter()
-        p = self.cfg.perception
-        threshold = p.far_detector_confidence if coarse else p.detector_confidence
-        obs = self.perceiver.observe(
-            frame, item, min_confidence=threshold if threshold != p.detector_confidence else None
+        grasp = sensing.plan(
+            near, robot_cfg=self.robot, task_cfg=self.cfg, camera_box=self._camera_box
         )
-        if obs.confidence < threshold:
-            raise ItemNotFoundError(
-                f"{item} detected with confidence {obs.confidence:.2f} < {threshold:.2f}"
-            )
-        cam2base = result.last_cam2base  # the camera pose read when the frame came in
-        assert cam2base is not None
-        lo, hi = self.robot.camera.depth_range_m
-        pose2d = estimate_pose(obs.mask)
-        pts = object_points(
-            pose2d, frame.depth, frame.intrinsics, cam2base, min_depth=lo, max_depth=hi
-        )
-        if len(pts) < 20:
-            raise DepthError(f"{item}: only {len(pts)} valid depth pixels in its mask")
-        P_base = np.median(pts.P_base, axis=0)
-        P_world = transform_points(self._arm2world(), P_base)
-        dt = time.perf_counter() - t0
+        result.exec_time_s = (time.perf_counter() - t0) + near.time_s
+        result.perception_times_s.append(result.exec_time_s)
+        result.grasp = at.grasp = grasp
         self.log.add(
-            "detection",
-            item=item,
-            side=frame.side,
-            pixels=int(obs.mask.sum()),
-            confidence=obs.confidence,
-            P_base=P_base,
-            P_world=P_world,
-            time_s=dt,
+            "grasp",
+            item=at.item,
+            strategy=grasp.strategy,
+            posture=grasp.posture,
+            command=grasp.command,
+            width_m=grasp.object_width_m,
+            opening_m=grasp.opening_width_m,
+            exec_time_s=result.exec_time_s,
         )
-        return Detection(frame, obs, cam2base, P_base, P_world, dt, pose2d, pts)
+        sensing.check_grasp_values(near, grasp, self.robot)
+        for name, pose in (("grasp", grasp.tcp2base), ("pre-grasp", grasp.pregrasp_tcp2base)):
+            try:
+                check_envelope(pose[:3, 3], self.robot.envelope)
+            except OutOfEnvelopeError as exc:
+                raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
+        at.q_pregrasp = self._ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
+        self._ik(grasp.tcp2base, at.q_pregrasp)  # reachable before anything moves
+        return State.APPROACH
+
+    def _approach(self, at: Attempt) -> Step:
+        grasp = need(at.grasp, "grasp")
+        self.gripper.open(width_mm=grasp.opening_width_m * 1000.0)
+        self._check_halt()
+        self._move_j(need(at.q_pregrasp, "pre-grasp joints"))
+        self._move_l_tcp(grasp.tcp2base)
+        return State.GRASP
+
+    def _grasp(self, at: Attempt) -> Step:
+        force = self.grip_force(at.item)
+        grip = self.gripper.close(force_n=force)
+        self.log.add(
+            "gripper",
+            command="close",
+            force_n=force,
+            object_detected=grip.object_detected,
+            width_mm=grip.width_mm,
+        )
+        self._check_halt()
+        if not grip.object_detected:
+            return Ended(Outcome.GRASP_FAILED, "gripper closed without an object")
+        return State.LIFT
+
+    def _lift(self, at: Attempt) -> Step:
+        """Lift, retreat, then the carry pose (pulled in, high enough for the table)."""
+        grasp, m = need(at.grasp, "grasp"), self.cfg.motion
+        lift = geo.lift_pose(grasp.tcp2base, m)
+        self._move_l_tcp(lift)
+        retreat = geo.retreat_pose(lift, grasp.approach, grasp.from_above, m)
+        self._move_l_tcp(retreat)
+        arm2world = self.arm2world()
+        at.grasp_height_m = float(
+            geo.tcp_world(grasp.tcp2base, arm2world)[2] - self.site.board_top_z
+        )
+        at.table_in_arm_z = self.site.table_top_z - float(arm2world[2, 3])
+        at.carry_tcp = geo.carry_pose(
+            retreat,
+            grasp_height_m=at.grasp_height_m,
+            table_in_arm_z=at.table_in_arm_z,
+            robot_cfg=self.robot,
+            m=m,
+        )
+        self._move_l_tcp(at.carry_tcp)
+        return self._holding("lift", State.CARRY)
+
+    def _carry(self, at: Attempt) -> Step:
+        """Back straight out from the shelf before turning (the held item must not sweep
+        into the shelf), then on to the table; the grasp is checked after every leg
+        (fallback 6: stop on a lost grasp, do not place)."""
+        slot = self.site.delivery_slots[self.next_slot % len(self.site.delivery_slots)]
+        P_slot = np.array([slot[0], slot[1], self.site.table_top_z])
+        place_goal = geo.base_goal_for(
+            P_slot, self.site.table_yaw, self.cfg.alignment.place_x_m, 0.0, self.robot
+        )
+        back_out = geo.backed_out(self.base.pose(), self.site.start)
+        for leg in (back_out, midway(back_out, place_goal), place_goal):
+            self._move_base(leg)
+            held = self._holding("carry", State.PLACE)
+            if isinstance(held, Ended):
+                return held
+        return State.PLACE
+
+    def _place(self, at: Attempt) -> Step:
+        grasp, m = need(at.grasp, "grasp"), self.cfg.motion
+        slot = self.site.delivery_slots[self.next_slot % len(self.site.delivery_slots)]
+        P_slot = np.array([slot[0], slot[1], self.site.table_top_z])
+        P_slot_base = transform_points(invert(self.arm2world()), P_slot)
+        place = need(at.carry_tcp, "carry pose").copy()
+        if grasp.from_above:
+            self._turn_wrist_for_place(place)
+        place[:3, 3] = geo.place_height(P_slot_base, at.grasp_height_m, m)
+        self._move_l_tcp(geo.above_pose(place, m))
+        self._move_l_tcp(place)
+        # Release fully open: an item that turned in the fingers (or a ring held by its
+        # wall, one finger through the hole) must not stay on a finger as the arm backs
+        # off. The slots are far enough apart for the full stroke.
+        self.gripper.open()
+        self.next_slot += 1
+        at.place_tcp = place
+        return State.RETURN
+
+    def _turn_wrist_for_place(self, place: np.ndarray) -> None:
+        """Held from above: roll the wrist (joint 6 only, a turn about the vertical) so
+        tool y points back at the robot: the wrist camera (tool +y) stays off the items
+        already placed beside this slot, and an item held across its long axis (a lying
+        bottle) lies across the row of slots, not into its neighbours. ``place`` turns
+        with it."""
+        turn = wrist_turn_to(place[:3, :3], np.array([-1.0, 0.0, 0.0]))
+        if abs(turn) <= 1e-6:
+            return
+        # joint 6 turns about the flange z, which points down here: +d on the joint is
+        # a turn of -d about the vertical
+        q = self.arm.joint_positions().copy()
+        q[5] = geo.wrap_into_limits(q[5] - turn, self.model.joint_limits[5])
+        self._move_j(q)
+        place[:3, :3] = rot_z(turn) @ place[:3, :3]
+
+    def _return(self, at: Attempt) -> Step:
+        """Back off, rise straight up above the placed items (before the joint-space move
+        swings the arm), then the observe joints and the start pose."""
+        grasp, m = need(at.grasp, "grasp"), self.cfg.motion
+        back = geo.back_off_pose(
+            need(at.place_tcp, "place pose"), grasp.approach, grasp.from_above, m
+        )
+        self._move_l_tcp(back)
+        clear = geo.clear_pose(back, at.table_in_arm_z, self.robot, m)
+        if clear[2, 3] > back[2, 3] + 1e-3:
+            self._move_l_tcp(clear)
+        self._move_j(self.site.observe_q_array)
+        self._move_base(self.site.start)
+        return State.DONE
+
+    def _done(self, at: Attempt) -> Step:
+        return Ended(Outcome.DELIVERED)
+
+    def _recover(self, result: AttemptResult) -> None:
+        """After a non-halting failure: let go, back off, go back to the start pose."""
+        try:
+            self.gripper.open()
+            self._enter(result, State.RECOVER, recovering=True)
+            for target in geo.recover_poses(self.arm.tcp_pose(), self.robot, self.cfg.motion):
+                try:
+                    check_envelope(target[:3, 3], self.robot.envelope)
+                except OutOfEnvelopeError:
+                    continue
+                self._move_l_tcp(target)
+            self._move_j(self.site.observe_q_array)
+            self._move_base(self.site.start)
+        except (TaskFault, UnsafeCommandError) as exc:
+            self.log.add("recover_failed", reason=str(exc))
+
+    # ------------------------------------------------------------------ sensing
+    def _detect(self, result: AttemptResult, item: str, *, coarse: bool) -> Detection:
+        cap = sensing.capture(self.camera, self.arm, self.cfg.perception.camera_side, self.log)
+        result.camera_side = cap.side
+        result.last_frame, result.last_cam2base = cap.frame, cap.cam2base
+        return sensing.detect(
+            cap,
+            item,
+            perceiver=self.perceiver,
+            task_cfg=self.cfg,
+            robot_cfg=self.robot,
+            arm2world=self.arm2world(),
+            log=self.log,
+            coarse=coarse,
+        )
+
+    def _detect_with_retries(self, at: Attempt, *, near: bool) -> Detection | Ended:
+        """Fallback 2: on a failed detection re-position and retry; then item_absent."""
+        attempts = self.cfg.retries.detection_attempts
+        last = ""
+        for k in range(attempts):
+            try:
+                return self._detect(at.result, at.item, coarse=not near)
+            except PerceptionError as exc:
+                last = str(exc)
+                self.log.add("fallback", what="detection", attempt=k + 1, reason=last)
+                if k + 1 < attempts:
+                    self._reposition(k, near=near)
+        return Ended(Outcome.ITEM_ABSENT, f"{at.item} not found after {attempts} views: {last}")
+
+    def _reposition(self, k: int, *, near: bool) -> None:
+        """Move the base sideways to an alternative viewpoint (alternating sides); a far
+        view also moves ``retries.far_retry_approach_m`` closer (along the base's
+        heading, which faces the shelf at the start pose), so small items grow."""
+        r = self.cfg.retries
+        ahead = 0.0 if near else r.far_retry_approach_m
+        step = self.cfg.motion.reposition_step_m
+        self._move_base(geo.reposition(self.base.pose(), k, step_m=step, ahead_m=ahead))
+
+    # ------------------------------------------------------------------ devices
+    def _ik(self, tcp2base: np.ndarray, q_near: np.ndarray) -> np.ndarray:
+        try:
+            return geo.ik_near(tcp2base, q_near, self.robot, self.model)
+        except geo.UnreachableError as exc:
+            raise TaskFault(Outcome.UNREACHABLE, str(exc)) from exc
 
     def _move_j(self, q: np.ndarray) -> None:
         s = self.robot.speeds
@@ -224,367 +459,27 @@ class PickAndPlace:
     def _check_motion(self, res: Any) -> None:
         if res.completed:
             return
-        if res.reason in ("contact", "protective_stop", "emergency_stop"):
-            raise TaskFault(Outcome.EMERGENCY_STOP, f"arm stopped: {res.reason}")
-        if res.reason == "no_ik":
-            raise TaskFault(Outcome.UNREACHABLE, "no possible solutions along the path")
-        raise TaskFault(Outcome.CRITICAL_ERROR, f"motion did not complete: {res.reason}")
-
-    def _ik(self, tcp2base: np.ndarray, q_near: np.ndarray) -> np.ndarray:
-        flange2base = tcp2base @ invert(self.arm_tcp_offset)
-        q_near = np.asarray(q_near, dtype=float)
-        if q_near.shape != (6,) or not np.all(np.isfinite(q_near)):
-            raise ValueRangeError(f"joint readings out of range: {q_near!r}")
-        try:
-            q = inverse(flange2base, q_near, self.model)
-        except NoSolutionError as exc:
-            raise TaskFault(Outcome.UNREACHABLE, f"no possible solutions: {exc}") from exc
-        jump = float(np.max(np.abs(q - q_near)))
-        if jump > self.robot.arm.max_joint_jump:
-            raise ValueRangeError(
-                f"joint solution {np.degrees(jump):.0f} deg away from q_near "
-                f"(limit {np.degrees(self.robot.arm.max_joint_jump):.0f} deg)"
-            )
-        return q
-
-    @property
-    def arm_tcp_offset(self) -> np.ndarray:
-        from lightgrasp.kinematics import flange2tcp
-
-        return flange2tcp(self.robot)
-
-    def _base_goal_for(self, P_world: np.ndarray, yaw: float, dx: float, dy: float) -> BasePose:
-        """Base pose with heading ``yaw`` that puts ``P_world`` at (dx, dy) in the arm frame."""
-        offset = transform_points(self._mobile2arm, np.array([dx, dy, 0.0]))
-        c, s = np.cos(yaw), np.sin(yaw)
-        bx = P_world[0] - (c * offset[0] - s * offset[1])
-        by = P_world[1] - (s * offset[0] + c * offset[1])
-        return BasePose(float(bx), float(by), float(yaw))
+        failure = MotionFailure.of(res.reason)
+        if failure is MotionFailure.HALTED:
+            self._check_halt()
+        outcome = failure.outcome
+        if outcome is Outcome.UNREACHABLE:
+            raise TaskFault(outcome, "no possible solutions along the path")
+        if outcome is Outcome.EMERGENCY_STOP:
+            raise TaskFault(outcome, f"arm stopped: {res.reason}")
+        raise TaskFault(outcome, f"motion did not complete: {res.reason}")
 
     def _move_base(self, goal: BasePose) -> None:
-        if self.arm.halted is not None:
-            raise TaskFault(Outcome.CRITICAL_ERROR, "halted: the base may not move")
+        self._check_halt()  # halted: the base may not move
         self.log.add("base", command="move_to", goal=[goal.x, goal.y, goal.yaw])
         res = self.base.move_to(goal)
         if not res.completed:
+            if MotionFailure.of(res.reason) is MotionFailure.HALTED:
+                self._check_halt()
             raise TaskFault(Outcome.EMERGENCY_STOP, f"base stopped: {res.reason}")
 
-    def near_view_tcp(self, P_base: np.ndarray) -> np.ndarray:
-        """TCP pose that puts the left camera on the line of sight to ``P_base``."""
-        R_tool = upright_tool_rotation(np.array([1.0, 0.0, 0.0]))
-        from lightgrasp.kinematics import tool2camera
-
-        tool2cam = tool2camera(self.robot, "left")
-        optical = R_tool @ tool2cam[:3, :3] @ np.array([0.0, 0.0, 1.0])
-        cam_pos = P_base - self.cfg.alignment.near_view_distance_m * optical
-        flange_pos = cam_pos - R_tool @ tool2cam[:3, 3]
-        flange2base = make_transform(R_tool, flange_pos)
-        return flange2base @ self.arm_tcp_offset
-
-    # ---------------------------------------------------------------- the attempt
-    def run_item(self, item: str) -> AttemptResult:
-        result = AttemptResult(item=item, outcome=Outcome.DELIVERED)
-        if self.halted is not None:
-            result.outcome = self.halted
-            result.reason = "robot halted earlier in this run: no further motion"
-            return result
-        try:
-            self._run(item, result)
-        except TaskFault as fault:
-            result.outcome, result.reason = fault.outcome, fault.reason
-        except (DepthError, InputError) as exc:
-            result.outcome, result.reason = Outcome.CRITICAL_ERROR, f"value out of range: {exc}"
-        except UnsafeCommandError as exc:
-            result.outcome, result.reason = Outcome.UNREACHABLE, f"no possible solutions: {exc}"
-        except HardwareError as exc:  # a device stopped answering or reported a fault
-            result.outcome, result.reason = Outcome.CRITICAL_ERROR, f"hardware fault: {exc}"
-        self.log.add("outcome", item=item, outcome=result.outcome.value, reason=result.reason)
-        if result.outcome.halts:
-            self.halted = result.outcome
-            if self.arm.halted is None:
-                self.arm.halt(result.outcome.value)
-            self._enter(result, State.FAULT, outcome=result.outcome.value)
-        elif result.outcome is not Outcome.DELIVERED:
-            self._recover(result)
-        return result
-
-    def _recover(self, result: AttemptResult) -> None:
-        """After a non-halting failure: let go, back off, go back to the start pose."""
-        try:
-            self.gripper.open()
-            self._enter(result, State.RETURN, recovering=True)
-            tcp = self.arm.tcp_pose()
-            up = tcp.copy()
-            up[2, 3] = min(up[2, 3] + 0.05, self.robot.envelope.z[1])
-            back = up.copy()
-            back[:3, 3] -= 0.10 * tcp[:3, 2] * np.array([1.0, 1.0, 0.0])
-            for target in (up, back):
-                try:
-                    check_envelope(target[:3, 3], self.robot.envelope)
-                except OutOfEnvelopeError:
-                    continue
-                self._move_l_tcp(target)
-            self._move_j(self.site.observe_q_array)
-            self._move_base(self.site.start)
-        except (TaskFault, UnsafeCommandError) as exc:
-            self.log.add("recover_failed", reason=str(exc))
-
-    def _run(self, item: str, result: AttemptResult) -> None:
-        a, m = self.cfg.alignment, self.cfg.motion
-        # -- detect far, from the start pose ---------------------------------------
-        self._enter(result, State.DETECT_FAR)
-        far = self._retry_values(
-            result, "far detection", lambda: self._detect_with_retries(result, item, near=False)
-        )
-        result.perception_times_s.append(far.time_s)
-        # -- align the base to the designed distance ----------------------------------
-        self._enter(result, State.ALIGN_BASE)
-        goal = self._base_goal_for(far.P_world, self.site.shelf_yaw, a.designed_x_m, a.designed_y_m)
-        # Where the item will be in the arm frame once the base is there: put the arm in
-        # the near-view pose first (in free space), then drive up to the shelf.
-        P_expected = np.array([a.designed_x_m, a.designed_y_m, far.P_base[2]])
-        self._move_j(self._ik(self.near_view_tcp(P_expected), self.arm.joint_positions()))
-        self._move_base(goal)
-        # -- detect near and plan the grasp ------------------------------------------
-        near, grasp, q_pre = self._retry_values(
-            result,
-            "near detection and grasp planning",
-            lambda: self._perceive_and_plan(result, item),
-        )
-        # -- approach and grasp -------------------------------------------------------
-        self._enter(result, State.APPROACH)
-        self.gripper.open(width_mm=grasp.opening_width_m * 1000.0)
-        self._move_j(q_pre)
-        self._move_l_tcp(grasp.tcp2base)
-        self._enter(result, State.GRASP)
-        force = self.grip_force(item)
-        grip = self.gripper.close(force_n=force)
-        self.log.add(
-            "gripper",
-            command="close",
-            force_n=force,
-            object_detected=grip.object_detected,
-            width_mm=grip.width_mm,
-        )
-        if not grip.object_detected:
-            raise TaskFault(Outcome.GRASP_FAILED, "gripper closed without an object")
-        # -- lift and retreat ---------------------------------------------------------------
-        self._enter(result, State.LIFT)
-        lift = grasp.tcp2base.copy()
-        lift[2, 3] += m.lift_height_m
-        self._move_l_tcp(lift)
-        retreat = lift.copy()
-        retreat[:3, 3] -= m.pregrasp_distance_m * grasp.approach
-        if grasp.approach[2] < -0.5:  # from above: the retreat is straight up
-            retreat = lift.copy()
-            retreat[2, 3] += m.pregrasp_distance_m
-        self._move_l_tcp(retreat)
-        # Carry pose: pulled in towards the base and high enough that the item's bottom
-        # clears the table top by carry_clearance when the base arrives there.
-        h_grasp = float(self._tcp_world(grasp.tcp2base)[2] - self.site.board_top_z)
-        table_in_arm = self.site.table_top_z - float(self._arm2world()[2, 3])
-        carry = retreat.copy()
-        carry[0, 3] = max(self.robot.envelope.x[0] + 0.05, carry[0, 3] - 0.05)
-        carry[2, 3] = min(
-            max(carry[2, 3], table_in_arm + h_grasp + m.carry_clearance_m),
-            self.robot.envelope.z[1],
-        )
-        self._move_l_tcp(carry)
-        self._require_object("lift")
-        # -- carry to the table -----------------------------------------------------------
-        self._enter(result, State.CARRY)
-        slot = self.site.delivery_slots[self.next_slot % len(self.site.delivery_slots)]
-        P_slot = np.array([slot[0], slot[1], self.site.table_top_z])
-        place_goal = self._base_goal_for(P_slot, self.site.table_yaw, a.place_x_m, 0.0)
-        # Back straight out from the shelf before turning (the held item must not sweep
-        # into the shelf), then on to the table; the grasp is checked after every leg
-        # (fallback 6: stop on a lost grasp, do not place).
-        here = self.base.pose()
-        back_out = self._backed_out(here)
-        for leg in (back_out, midway(back_out, place_goal), place_goal):
-            self._move_base(leg)
-            self._require_object("carry")
-        # -- place --------------------------------------------------------------------------
-        self._enter(result, State.PLACE, slot=self.next_slot)
-        P_slot_base = transform_points(invert(self._arm2world()), P_slot)
-        place = carry.copy()
-        if grasp.approach[2] < -0.5:
-            # Held from above: roll the wrist (joint 6 only, a turn about the vertical) so
-            # tool y points back at the robot: the wrist camera (tool +y) stays off the
-            # items already placed beside this slot, and an item held across its long
-            # axis (a lying bottle) lies across the row of slots, not into its neighbours.
-            turn = wrist_turn_to(place[:3, :3], np.array([-1.0, 0.0, 0.0]))
-            if abs(turn) > 1e-6:
-                # joint 6 turns about the flange z, which points down here: +d on the
-                # joint is a turn of -d about the vertical
-                q = self.arm.joint_positions().copy()
-                q[5] = self._wrap_into_limits(q[5] - turn, 5)
-                self._move_j(q)
-                place[:3, :3] = rot_z(turn) @ place[:3, :3]
-        place[:3, 3] = P_slot_base + np.array([0.0, 0.0, h_grasp + m.place_clearance_m])
-        above = place.copy()
-        above[2, 3] += m.pregrasp_distance_m * 0.6
-        self._move_l_tcp(above)
-        self._move_l_tcp(place)
-        # Release fully open: an item that turned in the fingers (or a ring held by its
-        # wall, one finger through the hole) must not stay on a finger as the arm backs
-        # off. The slots are far enough apart for the full stroke.
-        self.gripper.open()
-        self.next_slot += 1
-        # -- return ---------------------------------------------------------------------------
-        self._enter(result, State.RETURN)
-        back = place.copy()
-        if grasp.approach[2] < -0.5:
-            back[2, 3] += m.pregrasp_distance_m
-        else:
-            back[:3, 3] -= m.pregrasp_distance_m * grasp.approach
-            back[2, 3] += 0.02
-        self._move_l_tcp(back)
-        # straight up above the placed items before the joint-space move swings the arm
-        clear = back.copy()
-        clear[2, 3] = min(
-            max(back[2, 3], table_in_arm + m.return_clearance_m), self.robot.envelope.z[1]
-        )
-        if clear[2, 3] > back[2, 3] + 1e-3:
-            self._move_l_tcp(clear)
-        self._move_j(self.site.observe_q_array)
-        self._move_base(self.site.start)
-        self._enter(result, State.DONE)
-
-    def _wrap_into_limits(self, value: float, joint: int) -> float:
-        lo, hi = self.model.joint_limits[joint]
-        for k in (0.0, -2 * np.pi, 2 * np.pi):
-            if lo <= value + k <= hi:
-                return float(value + k)
-        return float(value)
-
-    def _backed_out(self, here: BasePose) -> BasePose:
-        """The base pose straight back from ``here`` to the start pose's distance."""
-        start = self.site.start
-        c, s = np.cos(here.yaw), np.sin(here.yaw)
-        # distance along the heading from the start pose to here
-        ahead = (here.x - start.x) * c + (here.y - start.y) * s
-        if ahead <= 0.0:
-            return here
-        return BasePose(here.x - ahead * c, here.y - ahead * s, here.yaw)
-
-    def _tcp_world(self, tcp2base: np.ndarray) -> np.ndarray:
-        return transform_points(self._arm2world(), tcp2base[:3, 3])
-
-    def _require_object(self, when: str) -> None:
+    def _holding(self, when: str, then: State) -> Step:
+        """``then`` while the gripper still holds the object, else grasp_failed."""
         if not self.gripper.object_detected():
-            raise TaskFault(Outcome.GRASP_FAILED, f"grasp lost during {when}")
-
-    def _plan(self, near: Detection) -> Grasp:
-        f, obs = near.frame, near.observation
-        try:
-            return plan_grasp(
-                obs.mask,
-                f.depth,
-                f.intrinsics,
-                near.cam2base,
-                gripper=self.robot.gripper,
-                obstacles=obs.obstacles,
-                approach_upright=(1.0, 0.0, 0.0),
-                pregrasp_distance=self.cfg.motion.pregrasp_distance_m,
-                min_depth=self.robot.camera.depth_range_m[0],
-                max_depth=self.robot.camera.depth_range_m[1],
-                camera_box=self._camera_box,
-                pose2d=near.pose2d,
-                points=near.points,
-            )
-        except NoGraspError as exc:
-            raise TaskFault(Outcome.UNREACHABLE, f"no feasible grasp: {exc.reason}") from exc
-
-    def _perceive_and_plan(
-        self, result: AttemptResult, item: str
-    ) -> tuple[Detection, Grasp, np.ndarray]:
-        """Detect near, plan the grasp, check it against the envelope and the IK."""
-        self._enter(result, State.DETECT_NEAR)
-        near = self._detect_with_retries(result, item, near=True)
-        result.near = near
-        self._enter(result, State.PLAN_GRASP)
-        t0 = time.perf_counter()
-        grasp = self._plan(near)
-        result.exec_time_s = (time.perf_counter() - t0) + near.time_s
-        result.perception_times_s.append(result.exec_time_s)
-        result.grasp = grasp
-        self.log.add(
-            "grasp",
-            item=item,
-            strategy=grasp.strategy,
-            posture=grasp.posture,
-            command=grasp.command,
-            width_m=grasp.object_width_m,
-            opening_m=grasp.opening_width_m,
-            exec_time_s=result.exec_time_s,
-        )
-        self._check_grasp_values(near, grasp)
-        for name, pose in (("grasp", grasp.tcp2base), ("pre-grasp", grasp.pregrasp_tcp2base)):
-            try:
-                check_envelope(pose[:3, 3], self.robot.envelope)
-            except OutOfEnvelopeError as exc:
-                raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
-        q_pre = self._ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
-        self._ik(grasp.tcp2base, q_pre)  # reachable before anything moves
-        return near, grasp, q_pre
-
-    def _check_grasp_values(self, near: Detection, grasp: Grasp) -> None:
-        """Fallback 4's range checks on the grasp point (camera frame and base frame)."""
-        P = np.asarray(grasp.P_grasp_base, float)
-        if not np.all(np.isfinite(P)) or not np.all(np.isfinite(grasp.tcp2base)):
-            raise ValueRangeError("grasp point is not finite")
-        P_cam = transform_points(invert(near.cam2base), P)
-        lo, hi = self.robot.camera.depth_range_m
-        if not lo <= P_cam[2] <= hi:
-            raise ValueRangeError(
-                f"grasp point {P_cam[2]:.3f} m from the camera, outside its range {lo}-{hi} m"
-            )
-
-    def _retry_values(self, result: AttemptResult, what: str, step: Callable[[], T]) -> T:
-        """Fallback 4: a value out of its permissible range halts the step, which is
-        retried automatically (``retries.value_retries`` times); then critical_error."""
-        retries = self.cfg.retries.value_retries
-        for attempt in range(retries + 1):
-            try:
-                return step()
-            except (DepthError, ValueRangeError) as exc:
-                self.arm.stop()
-                self.log.add("value_fault", what=what, attempt=attempt + 1, reason=str(exc))
-                last = exc
-        raise TaskFault(
-            Outcome.CRITICAL_ERROR,
-            f"{what}: value out of range after {retries} automated retr"
-            f"{'y' if retries == 1 else 'ies'}: {last}",
-        )
-
-    def _detect_with_retries(self, result: AttemptResult, item: str, *, near: bool) -> Detection:
-        """Fallback 2: on a failed detection re-position and retry; then item_absent."""
-        attempts = self.cfg.retries.detection_attempts
-        last = ""
-        for k in range(attempts):
-            try:
-                return self._detect(result, item, coarse=not near)
-            except PerceptionError as exc:
-                last = str(exc)
-                self.log.add("fallback", what="detection", attempt=k + 1, reason=last)
-                if k + 1 < attempts:
-                    self._reposition(k, near=near)
-        raise TaskFault(Outcome.ITEM_ABSENT, f"{item} not found after {attempts} views: {last}")
-
-    def _reposition(self, k: int, *, near: bool) -> None:
-        """Move the base sideways to an alternative viewpoint (alternating sides); a far
-        view also moves ``retries.far_retry_approach_m`` closer (along the base's
-        heading, which faces the shelf at the start pose), so small items grow."""
-        p = self.base.pose()
-        step = 0.15 * (1 if k % 2 == 0 else -1) * (k // 2 + 1)
-        ahead = 0.0 if near else self.cfg.retries.far_retry_approach_m
-        c, s = np.cos(p.yaw), np.sin(p.yaw)
-        self._move_base(BasePose(p.x - s * step + c * ahead, p.y + c * step + s * ahead, p.yaw))
-
-    def pose_summary(self, grasp: Grasp) -> dict[str, Any]:
-        return {
-            "command": matrix_to_pose(grasp.tcp2base).tolist(),
-            "strategy": grasp.strategy,
-            "posture": grasp.posture,
-        }
+            return Ended(Outcome.GRASP_FAILED, f"grasp lost during {when}")
+        return then

@@ -1,0 +1,128 @@
+"""The task's sensing steps as functions of explicit devices and configs: capture a frame
+(left sensor, then the right one), detect an item and locate it in 3-D, plan and check
+the grasp. The state machine (:mod:`lightgrasp.task.pick`) calls them."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from lightgrasp.config.robot import RobotConfig
+from lightgrasp.config.task import TaskConfig
+from lightgrasp.errors import DepthError, NoGraspError
+from lightgrasp.geometry import invert, transform_points
+from lightgrasp.hardware.protocols import Camera, CameraUnavailableError
+from lightgrasp.perception import Grasp, estimate_pose, object_points, plan_grasp
+from lightgrasp.task.attempt import Capture, Detection
+from lightgrasp.task.events import EventLog
+from lightgrasp.task.gate import GatedArm
+from lightgrasp.task.outcomes import Outcome, TaskFault, ValueRangeError
+from lightgrasp.task.perceivers import ItemNotFoundError, Perceiver
+
+
+def capture(camera: Camera, arm: GatedArm, primary: str, log: EventLog) -> Capture:
+    """Fallback 1: the ``primary`` sensor first, then the other; neither -> camera_fault."""
+    sides = [primary, "right" if primary == "left" else "left"]
+    for side in sides:
+        if not camera.available(side):  # type: ignore[arg-type]
+            log.add("camera", side=side, available=False)
+            continue
+        try:
+            frame = camera.capture(side)  # type: ignore[arg-type]
+        except CameraUnavailableError as exc:
+            log.add("camera", side=side, available=False, error=str(exc))
+            continue
+        if side != primary:
+            log.add("fallback", what="camera", used=side)
+        return Capture(frame, arm.flange_pose() @ frame.cam2flange, side)
+    raise TaskFault(Outcome.CAMERA_FAULT, "no camera sensor available: maintenance required")
+
+
+def detect(
+    cap: Capture,
+    item: str,
+    *,
+    perceiver: Perceiver,
+    task_cfg: TaskConfig,
+    robot_cfg: RobotConfig,
+    arm2world: np.ndarray,
+    log: EventLog,
+    coarse: bool = False,
+) -> Detection:
+    """One detection on ``cap``; ``coarse`` (the far view) uses ``far_detector_confidence``.
+    :class:`ItemNotFoundError` below the threshold, :class:`DepthError` with too few
+    valid depth pixels (``motion.min_depth_pixels``)."""
+    frame, cam2base = cap.frame, cap.cam2base
+    t0 = time.perf_counter()
+    p = task_cfg.perception
+    threshold = p.far_detector_confidence if coarse else p.detector_confidence
+    obs = perceiver.observe(
+        frame, item, min_confidence=threshold if threshold != p.detector_confidence else None
+    )
+    if obs.confidence < threshold:
+        raise ItemNotFoundError(
+            f"{item} detected with confidence {obs.confidence:.2f} < {threshold:.2f}"
+        )
+    lo, hi = robot_cfg.camera.depth_range_m
+    pose2d = estimate_pose(obs.mask)
+    pts = object_points(pose2d, frame.depth, frame.intrinsics, cam2base, min_depth=lo, max_depth=hi)
+    if len(pts) < task_cfg.motion.min_depth_pixels:
+        raise DepthError(f"{item}: only {len(pts)} valid depth pixels in its mask")
+    P_base = np.median(pts.P_base, axis=0)
+    P_world = transform_points(arm2world, P_base)
+    dt = time.perf_counter() - t0
+    log.add(
+        "detection",
+        item=item,
+        side=frame.side,
+        pixels=int(obs.mask.sum()),
+        confidence=obs.confidence,
+        P_base=P_base,
+        P_world=P_world,
+        time_s=dt,
+    )
+    return Detection(frame, obs, cam2base, P_base, P_world, dt, pose2d, pts)
+
+
+def plan(
+    near: Detection,
+    *,
+    robot_cfg: RobotConfig,
+    task_cfg: TaskConfig,
+    camera_box: tuple[np.ndarray, np.ndarray],
+) -> Grasp:
+    """The width-aware grasp on the near detection; no feasible grasp -> unreachable."""
+    f, obs = near.frame, near.observation
+    lo, hi = robot_cfg.camera.depth_range_m
+    try:
+        return plan_grasp(
+            obs.mask,
+            f.depth,
+            f.intrinsics,
+            near.cam2base,
+            gripper=robot_cfg.gripper,
+            obstacles=obs.obstacles,
+            approach_upright=(1.0, 0.0, 0.0),
+            pregrasp_distance=task_cfg.motion.pregrasp_distance_m,
+            min_depth=lo,
+            max_depth=hi,
+            camera_box=camera_box,
+            pose2d=near.pose2d,
+            points=near.points,
+        )
+    except NoGraspError as exc:
+        raise TaskFault(Outcome.UNREACHABLE, f"no feasible grasp: {exc.reason}") from exc
+
+
+def check_grasp_values(near: Detection, grasp: Grasp, robot_cfg: RobotConfig) -> None:
+    """Fallback 4's range checks on the grasp point (camera frame and base frame)."""
+    P = np.asarray(grasp.P_grasp_base, float)
+    if not np.all(np.isfinite(P)) or not np.all(np.isfinite(grasp.tcp2base)):
+        raise ValueRangeError("grasp point is not finite")
+    P_cam = transform_points(invert(near.cam2base), P)
+    lo, hi = robot_cfg.camera.depth_range_m
+    if not lo <= P_cam[2] <= hi:
+        raise ValueRangeError(
+            f"grasp point {P_cam[2]:.3f} m from the camera, outside its range {lo}-{hi} m"
+        )
