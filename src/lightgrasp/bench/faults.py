@@ -165,7 +165,7 @@ def _obstacle_in_path(world: Any, task: Any, item: str) -> None:
 
         g = pose_to_matrix(np.asarray(grasps[-1]["command"], float))
         pre = g[:3, 3] - 0.5 * task.cfg.motion.pregrasp_distance_m * g[:3, 2]
-        w.place_fault_body("fault_obstacle", transform_points(task._arm2world(), pre))
+        w.place_fault_body("fault_obstacle", transform_points(task.arm2world(), pre))
         armed["done"] = True
 
     world.add_step_hook(hook)

@@ -79,10 +79,10 @@ def render_frames(path: Path, seed: int) -> None:
     from lightgrasp.config.robot import load_robot_config
     from lightgrasp.config.task import load_task_config
     from lightgrasp.config.world import load_world_config
-    from lightgrasp.geometry import invert, transform_points
-    from lightgrasp.kinematics import arm_from_config, mobile2world
+    from lightgrasp.errors import LightgraspError
+    from lightgrasp.kinematics import arm_from_config
     from lightgrasp.sim import SimWorld, make_scene
-    from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
+    from lightgrasp.task.geometry import aligned_near_view
     from lightgrasp.task.site import site_from_world
 
     rc, tc, wc, cat = (
@@ -91,42 +91,30 @@ def render_frames(path: Path, seed: int) -> None:
         load_world_config(),
         load_item_catalogue(),
     )
-    site, arm_model, a = site_from_world(wc), arm_from_config(rc.arm), tc.alignment
+    site, arm_model = site_from_world(wc), arm_from_config(rc.arm)
     keys = ("rgb", "depth", "cam2base", "K", "item", "gt", "gt_target")
     out: dict[str, list[Any]] = {k: [] for k in keys}
     for level in (1, 2, 3):
         scene = make_scene(level, seed, cat, wc)
         with SimWorld(rc, wc, cat, scene, q_init=site.observe_q_array) as w:
-            log = EventLog(clock=lambda: 0.0)
-            task = PickAndPlace(
-                arm=GatedArm(w.arm, rc, arm_model, log),
-                gripper=w.gripper,
-                base=w.base,
-                camera=w.camera,
-                perceiver=OraclePerceiver(),
-                robot_cfg=rc,
-                arm_model=arm_model,
-                task_cfg=tc,
-                site=site,
-                log=log,
-            )
             views: list[tuple[np.ndarray | None, str]] = [(None, n) for n in scene.names()[:1]]
             views += [(np.zeros(1), n) for n in scene.names()[:3]]
             for near, name in views:
                 if near is not None:
                     lo, hi = w.item_bounds(name)
-                    P_world = 0.5 * (lo + hi)
-                    goal = task._base_goal_for(P_world, site.shelf_yaw, a.designed_x_m, 0.0)
-                    arm2world = mobile2world(goal) @ task._mobile2arm
-                    P_base = transform_points(invert(arm2world), P_world)
-                    P_exp = np.array([a.designed_x_m, a.designed_y_m, P_base[2]])
-                    try:
-                        q = task._ik(task.near_view_tcp(P_exp), site.observe_q_array)
-                    except Exception:  # no near view of this item: skip it
+                    try:  # the task's aligned near view of the item
+                        view = aligned_near_view(
+                            0.5 * (lo + hi),
+                            shelf_yaw=site.shelf_yaw,
+                            alignment=tc.alignment,
+                            robot_cfg=rc,
+                            model=arm_model,
+                            q_near=site.observe_q_array,
+                            dy=0.0,
+                        )
+                    except LightgraspError:  # no near view of this item: skip it
                         continue
-                    w.data.qpos[w.base_qadr] = (goal.x, goal.y, goal.yaw)
-                    w.data.qpos[w.arm_qadr] = q
-                    w.refresh()
+                    w.set_robot_pose(view.base, view.q)
                 f = w.camera.capture("left")
                 gt = f.ground_truth
                 ids = [k for k, v in gt.names.items() if v == name] if gt else []

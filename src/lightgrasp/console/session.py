@@ -7,12 +7,13 @@ picks (``PickAndPlace.run_item``, which steps the physics), rendering the live c
 view and reading the ground truth. HTTP handlers only read published snapshots (JPEG
 bytes, item list, state dict) and put jobs in the robot thread's queue.
 
-Stop. :meth:`ConsoleSession.stop` sets the gate's ``halted`` at once (every later arm
-command is refused, the base may not move) and a stop event. In the simulation a physics
-step hook, run by the robot thread every few steps (``MONITOR_EVERY`` = 5 steps = 10 ms
-simulated), sees the event, stops the arm and base where they are and ends the attempt
-as an emergency stop; nothing moves afterwards until a reset. On real devices the
-handler calls ``GatedArm.halt`` and ``base.stop()`` directly.
+Stop. :meth:`ConsoleSession.stop` calls the task's one halt path
+(``PickAndPlace.halt``, a :class:`~lightgrasp.task.halt.HaltSwitch`) from the HTTP
+thread: every later arm command is refused and the base may not move. On real devices
+the switch stops the arm and the base at once. The simulator is not thread-safe: its
+arm, gripper and base poll the switch between physics steps, hold where they are and
+report the motion as halted, which ends the attempt as an emergency stop ("operator
+stop"); nothing moves afterwards until a reset (a new world and a new switch).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from lightgrasp.errors import InputError, LightgraspError
-from lightgrasp.task import EventLog, GatedArm, Outcome, PickAndPlace, TaskFault
+from lightgrasp.task import EventLog, GatedArm, PickAndPlace
 from lightgrasp.task.pick import AttemptResult
 
 STOP_REASON = "operator stop"
@@ -128,38 +129,22 @@ def sim_backend(
 ) -> Backend:
     """A fresh simulated world with the shelf of ``level`` (seeded) and the task on top."""
     from lightgrasp.bench.runner import make_sim_perceiver
+    from lightgrasp.bench.simtask import build_sim_task
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.config.robot import load_robot_config
     from lightgrasp.config.task import load_task_config
     from lightgrasp.config.world import load_world_config
-    from lightgrasp.kinematics import arm_from_config
-    from lightgrasp.sim import SimWorld, make_scene
-    from lightgrasp.task.site import site_from_world
+    from lightgrasp.sim import make_scene
 
     robot_cfg, task_cfg = load_robot_config(None), load_task_config(None)
     world_cfg, catalogue = load_world_config(None), load_item_catalogue(None)
     if level not in (1, 2, 3):
         raise InputError(f"--level must be 1, 2 or 3, got {level}")
     scene = make_scene(level, seed, catalogue, world_cfg, items=items)
-    site = site_from_world(world_cfg)
-    world = SimWorld(robot_cfg, world_cfg, catalogue, scene, q_init=site.observe_q_array)
-    model = arm_from_config(robot_cfg.arm)
-    log = EventLog(clock=lambda: world.sim_time)
-    gated = GatedArm(world.arm, robot_cfg, model, log)
-    task = PickAndPlace(
-        arm=gated,
-        gripper=world.gripper,
-        base=world.base,
-        camera=world.camera,
-        perceiver=make_sim_perceiver(perception, task_cfg),
-        robot_cfg=robot_cfg,
-        arm_model=model,
-        task_cfg=task_cfg,
-        site=site,
-        log=log,
-        item_masses_kg=catalogue.masses_kg(),
-    )
-    return Backend(task, log, gated, scene.names(), world.camera, world.base, world, world.close)
+    perceiver = make_sim_perceiver(perception, task_cfg)
+    sim = build_sim_task(robot_cfg, task_cfg, world_cfg, catalogue, scene, perceiver=perceiver)
+    w = sim.world
+    return Backend(sim.task, sim.log, sim.gated, scene.names(), w.camera, w.base, w, w.close)
 
 
 def real_backend(config: str | None, *, dry_run: bool = False) -> Backend:
@@ -247,12 +232,10 @@ class ConsoleSession:
             elif self.status == "idle":
                 self.status = "stopped"
         if b is not None:
-            if b.gated.halted is None:
-                b.gated.halted = STOP_REASON  # refuse further commands at once
-            if not b.simulated:
-                b.gated.halt(STOP_REASON)
-                b.base.stop()
-            elif was != "running":
+            # the one halt path: refuses every later command at once; stops real devices
+            # now, simulated ones between their next physics steps
+            b.task.halt(STOP_REASON, source="console")
+            if b.simulated and was != "running":
                 self._jobs.put(("halt", None))  # idle: stop the actuators in the robot thread
         return {"status": self.status, "was": was}
 
@@ -368,26 +351,26 @@ class ConsoleSession:
             b.close()
 
     def _on_step(self, world: Any) -> None:
-        """Physics step hook (robot thread, every 5 steps): the stop; the shelf's state."""
+        """Physics step hook (robot thread, every 5 steps): the shelf's state; the stop
+        latency (the devices hold from the first physics step after the halt)."""
         if self._stop.is_set():
-            self._halt_now()
-            raise TaskFault(Outcome.EMERGENCY_STOP, STOP_REASON)
+            self._note_latency()
         if time.perf_counter() - self._last_items > ITEMS_PUBLISH_S:
             self._publish_items()
 
+    def _note_latency(self) -> None:
+        if self._stop_t is not None and self.stop_latency_s is None:
+            self.stop_latency_s = time.perf_counter() - self._stop_t
+
     def _halt_now(self) -> None:
+        """Robot thread: the halt path (a no-op when already halted), then the actuators
+        stopped where they are."""
         b = self._backend
         if b is None:
             return
-        if b.world is not None:
-            b.world.arm.stop()
-            b.world.base.stop()
-        if not any(e["kind"] == "halt" for e in b.log.events[-5:]):
-            b.log.add("halt", reason=STOP_REASON)
-        b.gated.halted = STOP_REASON
-        b.task.halted = Outcome.EMERGENCY_STOP
-        if self._stop_t is not None and self.stop_latency_s is None:
-            self.stop_latency_s = time.perf_counter() - self._stop_t
+        b.task.halt(STOP_REASON, source="console")
+        b.task.halt_switch.stop_devices()
+        self._note_latency()
 
     def _run_order(self) -> None:
         b = self._backend

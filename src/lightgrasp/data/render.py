@@ -8,10 +8,9 @@ the task's two views and renders with the task's own camera (``world.camera.rend
 
 - far view: the base at the start pose (~1.5 m from the shelf) and the arm in the
   observe configuration, both jittered;
-- near view: the base aligned as the task aligns it (``PickAndPlace._base_goal_for`` at
-  ``alignment.designed_x_m``) in front of a random row item, the arm in the task's
-  near-view pose (``PickAndPlace.near_view_tcp`` solved by ``PickAndPlace._ik``), then
-  the base landing error and joint jitter.
+- near view: the base aligned as the task aligns it, in front of a random row item, and
+  the arm in the task's near-view pose (``lightgrasp.task.geometry.aligned_near_view``),
+  then the base landing error and joint jitter.
 
 Every random draw of a frame comes from ``default_rng([frame_seed, 1])`` in a fixed
 order and every model array it touches is reset first, so a frame's bytes depend on its
@@ -83,7 +82,6 @@ class FrameRenderer:
 
         from lightgrasp.kinematics import arm_from_config
         from lightgrasp.sim import PlacedItem, SceneSpec, SimWorld
-        from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
         from lightgrasp.task.site import site_from_world
 
         self._mj = mujoco
@@ -108,21 +106,8 @@ class FrameRenderer:
         self.size = (w.camera.width, w.camera.height)
         self.out_size = tuple(out_size) if out_size is not None else self.size
         self.site = site_from_world(world_cfg)
-        arm_model = arm_from_config(robot_cfg.arm)
-        log = EventLog(clock=lambda: 0.0)
-        # The task itself, only for its view geometry (nothing is commanded through it).
-        self.task = PickAndPlace(
-            arm=GatedArm(w.arm, robot_cfg, arm_model, log),
-            gripper=w.gripper,
-            base=w.base,
-            camera=w.camera,
-            perceiver=OraclePerceiver(),
-            robot_cfg=robot_cfg,
-            arm_model=arm_model,
-            task_cfg=task_cfg,
-            site=self.site,
-            log=log,
-        )
+        self.robot_cfg = robot_cfg
+        self.arm_model = arm_from_config(robot_cfg.arm)
         self.alignment = task_cfg.alignment
         objects = {n: np.flatnonzero(w.geom_item == k) for k, n in enumerate(self.every.names())}
         self._object_geoms = objects
@@ -286,23 +271,23 @@ class FrameRenderer:
         self, name: str, e_target: np.ndarray, e_dist: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """The task's aligned near view of ``name`` (base pose, arm joints)."""
-        from lightgrasp.geometry import invert, transform_points
-        from lightgrasp.kinematics import mobile2world
+        from lightgrasp.task.geometry import aligned_near_view
 
         lo, hi = self.world.item_bounds(name)
-        P_world = 0.5 * (lo + hi) + e_target
-        a = self.alignment
-        goal = self.task._base_goal_for(
-            P_world, self.site.shelf_yaw, a.designed_x_m + e_dist, a.designed_y_m
-        )
-        arm2world = mobile2world(goal) @ self.task._mobile2arm
-        P_base = transform_points(invert(arm2world), P_world)
-        P_expected = np.array([a.designed_x_m, a.designed_y_m, P_base[2]])
         try:
-            q = self.task._ik(self.task.near_view_tcp(P_expected), self.site.observe_q_array)
-        except Exception as exc:  # TaskFault / DepthError: treat as "no near view"
+            view = aligned_near_view(
+                0.5 * (lo + hi) + e_target,
+                shelf_yaw=self.site.shelf_yaw,
+                alignment=self.alignment,
+                robot_cfg=self.robot_cfg,
+                model=self.arm_model,
+                q_near=self.site.observe_q_array,
+                dx=e_dist,
+            )
+        except LightgraspError as exc:  # no joint solution: treat as "no near view"
             raise LightgraspError(f"no near view of {name}: {exc}") from None
-        return np.array([goal.x, goal.y, goal.yaw]), q
+        g = view.base
+        return np.array([g.x, g.y, g.yaw]), view.q
 
     def _full_pixels(self, side: str, names: list[str]) -> dict[str, int]:
         """Pixels each object covers alone, on a canvas padded beyond the frame."""

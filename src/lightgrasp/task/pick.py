@@ -141,7 +141,7 @@ class PickAndPlace:
 
     def _run(self, at: Attempt) -> Ended:
         """The state loop: each state's method returns the next state or the outcome."""
-        state, retries = FIRST, {}
+        state, retries = FIRST, dict[str, int]()
         while True:
             spec = TABLE[state]
             try:
@@ -149,7 +149,11 @@ class PickAndPlace:
                 self._enter(at.result, state, **self._state_fields(state))
                 step = getattr(self, spec.method)(at)
             except (DepthError, ValueRangeError) as exc:
-                step = self._value_fault(spec, exc, retries)
+                retry = self._value_fault(spec, exc, retries)
+                if isinstance(retry, Ended):
+                    return retry
+                state = retry
+                continue
             except TaskFault as fault:
                 return Ended(fault.outcome, fault.reason)
             except UnsafeCommandError as exc:
@@ -187,7 +191,7 @@ class PickAndPlace:
         self.log.add("value_fault", what=spec.value_retry, attempt=n, reason=str(exc))
         if n <= allowed:
             return spec.retry_to
-        raise TaskFault(
+        return Ended(
             Outcome.CRITICAL_ERROR,
             f"{spec.value_retry}: value out of range after {allowed} automated retr"
             f"{'y' if allowed == 1 else 'ies'}: {exc}",

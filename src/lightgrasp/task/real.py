@@ -162,7 +162,7 @@ def build_run(
     from lightgrasp.hardware.dryrun import CommandPrinter
     from lightgrasp.hardware.factory import build_devices, build_dry_run
     from lightgrasp.kinematics import arm_from_config
-    from lightgrasp.task import GatedArm, PickAndPlace
+    from lightgrasp.task.build import build_task
     from lightgrasp.task.site import site_from_world
 
     hw = load_hardware_config(config)
@@ -193,17 +193,12 @@ def build_run(
             )
         devices = build_devices(hw, robot_cfg, model, start=site.start, printer=printer)
     log = EchoLog(printer)
-    gated = GatedArm(devices.arm, robot_cfg, model, log)
-    task = PickAndPlace(
-        arm=gated,
-        gripper=devices.gripper,
-        base=devices.base,
-        camera=devices.camera,
-        perceiver=make_perceiver(hw, task_cfg, devices.camera, perception),
+    task = build_task(
+        devices,
         robot_cfg=robot_cfg,
-        arm_model=model,
         task_cfg=task_cfg,
         site=site,
+        perceiver=make_perceiver(hw, task_cfg, devices.camera, perception),
         log=log,
         item_masses_kg=catalogue.masses_kg(),
     )
@@ -235,10 +230,11 @@ def run_item(run: RealRun, item: str) -> AttemptResult:
         select(item)  # a replay plays the frames recorded for this item
     try:
         return run.task.run_item(item)
-    except HardwareError as exc:
-        run.task.arm.halt(f"hardware error: {exc}")
-        run.devices.base.stop()
-        run.task.halted = Outcome.CRITICAL_ERROR
+    except KeyboardInterrupt:  # Ctrl-C: the one halt path, then let the CLI end
+        run.task.halt("operator interrupt (Ctrl-C)", source="cli")
+        raise
+    except HardwareError as exc:  # outside the state machine (e.g. selecting the replay)
+        run.task.halt(f"hardware error: {exc}", outcome=Outcome.CRITICAL_ERROR, source="device")
         run.log.add("outcome", item=item, outcome="critical_error", reason=str(exc))
         return AttemptResult(item=item, outcome=Outcome.CRITICAL_ERROR, reason=str(exc))
 
