@@ -22,7 +22,7 @@ from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.errors import DepthError, InputError, PerceptionError
 from lightgrasp.geometry import invert, matrix_to_pose, rot_z, transform_points
-from lightgrasp.hardware.protocols import BasePose, Camera, Gripper, HardwareError, MobileBase
+from lightgrasp.hardware.protocols import Camera, Gripper, HardwareError, MobileBase
 from lightgrasp.kinematics import ArmModel, OutOfEnvelopeError, check_envelope
 from lightgrasp.perception import Grasp
 from lightgrasp.task import geometry as geo
@@ -32,9 +32,9 @@ from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
 from lightgrasp.task.halt import HaltSwitch
 from lightgrasp.task.machine import FIRST, HALTING, TABLE, StateSpec
+from lightgrasp.task.moves import Moves
 from lightgrasp.task.outcomes import (
     Ended,
-    MotionFailure,
     Outcome,
     Refusal,
     State,
@@ -83,6 +83,9 @@ class PickAndPlace:
         self.item_masses_kg = dict(item_masses_kg or {})
         self.next_slot = 0
         self.halt_switch = halt if halt is not None else HaltSwitch(arm=arm, base=base, log=log)
+        self.moves = Moves(
+            arm=arm, base=base, robot_cfg=robot_cfg, model=arm_model, log=log, halt=self.halt_switch
+        )
         self._camera_box = wrist_camera_box(robot_cfg)
 
     # ------------------------------------------------------------------ public
@@ -129,7 +132,7 @@ class PickAndPlace:
             return result
         ended = self._run(Attempt(item, result))
         if self.halt_switch.is_set() and ended.outcome not in (Outcome.DELIVERED, *HALTING):
-            ended = self._halt_ended()  # halted from outside while the attempt failed
+            ended = self.moves.halt_ended()  # halted from outside while the attempt failed
         result.outcome, result.reason = ended.outcome, ended.reason
         self.log.add("outcome", item=item, outcome=result.outcome.value, reason=result.reason)
         if result.outcome.halts:
@@ -145,7 +148,7 @@ class PickAndPlace:
         while True:
             spec = TABLE[state]
             try:
-                self._check_halt()
+                self.moves.check_halt()
                 self._enter(at.result, state, **self._state_fields(state))
                 step = getattr(self, spec.method)(at)
             except (DepthError, ValueRangeError) as exc:
@@ -201,19 +204,10 @@ class PickAndPlace:
         """A gate refusal: unreachable for targets the arm cannot take, the halt's own
         outcome after a halt, critical_error for a speed above the limits."""
         if exc.refusal is Refusal.HALTED:
-            return self._halt_ended()
+            return self.moves.halt_ended()
         if exc.refusal.outcome is Outcome.UNREACHABLE:
             return Ended(Outcome.UNREACHABLE, f"no possible solutions: {exc}")
         return Ended(exc.refusal.outcome, f"refused by the motion gate: {exc}")
-
-    def _halt_ended(self) -> Ended:
-        sw = self.halt_switch
-        return Ended(sw.outcome or Outcome.EMERGENCY_STOP, sw.reason or "halted")
-
-    def _check_halt(self) -> None:
-        if self.halt_switch.is_set():
-            ended = self._halt_ended()
-            raise TaskFault(ended.outcome, ended.reason)
 
     # ------------------------------------------------------------------ the states
     def _detect_far(self, at: Attempt) -> Step:
@@ -232,8 +226,8 @@ class PickAndPlace:
             far.P_world, self.site.shelf_yaw, a.designed_x_m, a.designed_y_m, self.robot
         )
         P_expected = np.array([a.designed_x_m, a.designed_y_m, far.P_base[2]])
-        self._move_j(self._ik(self.near_view_tcp(P_expected), self.arm.joint_positions()))
-        self._move_base(goal)
+        self.moves.move_j(self.moves.ik(self.near_view_tcp(P_expected), self.arm.joint_positions()))
+        self.moves.move_base(goal)
         return State.DETECT_NEAR
 
     def _detect_near(self, at: Attempt) -> Step:
@@ -269,16 +263,16 @@ class PickAndPlace:
                 check_envelope(pose[:3, 3], self.robot.envelope)
             except OutOfEnvelopeError as exc:
                 raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
-        at.q_pregrasp = self._ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
-        self._ik(grasp.tcp2base, at.q_pregrasp)  # reachable before anything moves
+        at.q_pregrasp = self.moves.ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
+        self.moves.ik(grasp.tcp2base, at.q_pregrasp)  # reachable before anything moves
         return State.APPROACH
 
     def _approach(self, at: Attempt) -> Step:
         grasp = need(at.grasp, "grasp")
         self.gripper.open(width_mm=grasp.opening_width_m * 1000.0)
-        self._check_halt()
-        self._move_j(need(at.q_pregrasp, "pre-grasp joints"))
-        self._move_l_tcp(grasp.tcp2base)
+        self.moves.check_halt()
+        self.moves.move_j(need(at.q_pregrasp, "pre-grasp joints"))
+        self.moves.move_l_tcp(grasp.tcp2base)
         return State.GRASP
 
     def _grasp(self, at: Attempt) -> Step:
@@ -291,7 +285,7 @@ class PickAndPlace:
             object_detected=grip.object_detected,
             width_mm=grip.width_mm,
         )
-        self._check_halt()
+        self.moves.check_halt()
         if not grip.object_detected:
             return Ended(Outcome.GRASP_FAILED, "gripper closed without an object")
         return State.LIFT
@@ -300,9 +294,9 @@ class PickAndPlace:
         """Lift, retreat, then the carry pose (pulled in, high enough for the table)."""
         grasp, m = need(at.grasp, "grasp"), self.cfg.motion
         lift = geo.lift_pose(grasp.tcp2base, m)
-        self._move_l_tcp(lift)
+        self.moves.move_l_tcp(lift)
         retreat = geo.retreat_pose(lift, grasp.approach, grasp.from_above, m)
-        self._move_l_tcp(retreat)
+        self.moves.move_l_tcp(retreat)
         arm2world = self.arm2world()
         at.grasp_height_m = float(
             geo.tcp_world(grasp.tcp2base, arm2world)[2] - self.site.board_top_z
@@ -315,7 +309,7 @@ class PickAndPlace:
             robot_cfg=self.robot,
             m=m,
         )
-        self._move_l_tcp(at.carry_tcp)
+        self.moves.move_l_tcp(at.carry_tcp)
         return self._holding("lift", State.CARRY)
 
     def _carry(self, at: Attempt) -> Step:
@@ -329,7 +323,7 @@ class PickAndPlace:
         )
         back_out = geo.backed_out(self.base.pose(), self.site.start)
         for leg in (back_out, midway(back_out, place_goal), place_goal):
-            self._move_base(leg)
+            self.moves.move_base(leg)
             held = self._holding("carry", State.PLACE)
             if isinstance(held, Ended):
                 return held
@@ -344,8 +338,8 @@ class PickAndPlace:
         if grasp.from_above:
             self._turn_wrist_for_place(place)
         place[:3, 3] = geo.place_height(P_slot_base, at.grasp_height_m, m)
-        self._move_l_tcp(geo.above_pose(place, m))
-        self._move_l_tcp(place)
+        self.moves.move_l_tcp(geo.above_pose(place, m))
+        self.moves.move_l_tcp(place)
         # Release fully open: an item that turned in the fingers (or a ring held by its
         # wall, one finger through the hole) must not stay on a finger as the arm backs
         # off. The slots are far enough apart for the full stroke.
@@ -367,7 +361,7 @@ class PickAndPlace:
         # a turn of -d about the vertical
         q = self.arm.joint_positions().copy()
         q[5] = geo.wrap_into_limits(q[5] - turn, self.model.joint_limits[5])
-        self._move_j(q)
+        self.moves.move_j(q)
         place[:3, :3] = rot_z(turn) @ place[:3, :3]
 
     def _return(self, at: Attempt) -> Step:
@@ -377,12 +371,12 @@ class PickAndPlace:
         back = geo.back_off_pose(
             need(at.place_tcp, "place pose"), grasp.approach, grasp.from_above, m
         )
-        self._move_l_tcp(back)
+        self.moves.move_l_tcp(back)
         clear = geo.clear_pose(back, at.table_in_arm_z, self.robot, m)
         if clear[2, 3] > back[2, 3] + 1e-3:
-            self._move_l_tcp(clear)
-        self._move_j(self.site.observe_q_array)
-        self._move_base(self.site.start)
+            self.moves.move_l_tcp(clear)
+        self.moves.move_j(self.site.observe_q_array)
+        self.moves.move_base(self.site.start)
         return State.DONE
 
     def _done(self, at: Attempt) -> Step:
@@ -398,9 +392,9 @@ class PickAndPlace:
                     check_envelope(target[:3, 3], self.robot.envelope)
                 except OutOfEnvelopeError:
                     continue
-                self._move_l_tcp(target)
-            self._move_j(self.site.observe_q_array)
-            self._move_base(self.site.start)
+                self.moves.move_l_tcp(target)
+            self.moves.move_j(self.site.observe_q_array)
+            self.moves.move_base(self.site.start)
         except (TaskFault, UnsafeCommandError) as exc:
             self.log.add("recover_failed", reason=str(exc))
 
@@ -441,46 +435,7 @@ class PickAndPlace:
         r = self.cfg.retries
         ahead = 0.0 if near else r.far_retry_approach_m
         step = self.cfg.motion.reposition_step_m
-        self._move_base(geo.reposition(self.base.pose(), k, step_m=step, ahead_m=ahead))
-
-    # ------------------------------------------------------------------ devices
-    def _ik(self, tcp2base: np.ndarray, q_near: np.ndarray) -> np.ndarray:
-        try:
-            return geo.ik_near(tcp2base, q_near, self.robot, self.model)
-        except geo.UnreachableError as exc:
-            raise TaskFault(Outcome.UNREACHABLE, str(exc)) from exc
-
-    def _move_j(self, q: np.ndarray) -> None:
-        s = self.robot.speeds
-        self._check_motion(self.arm.move_j(q, speed=s.joint_rad_s, acceleration=s.joint_acc_rad_s2))
-
-    def _move_l_tcp(self, tcp2base: np.ndarray) -> None:
-        s = self.robot.speeds
-        self._check_motion(
-            self.arm.move_l_tcp(tcp2base, speed=s.linear_m_s, acceleration=s.linear_acc_m_s2)
-        )
-
-    def _check_motion(self, res: Any) -> None:
-        if res.completed:
-            return
-        failure = MotionFailure.of(res.reason)
-        if failure is MotionFailure.HALTED:
-            self._check_halt()
-        outcome = failure.outcome
-        if outcome is Outcome.UNREACHABLE:
-            raise TaskFault(outcome, "no possible solutions along the path")
-        if outcome is Outcome.EMERGENCY_STOP:
-            raise TaskFault(outcome, f"arm stopped: {res.reason}")
-        raise TaskFault(outcome, f"motion did not complete: {res.reason}")
-
-    def _move_base(self, goal: BasePose) -> None:
-        self._check_halt()  # halted: the base may not move
-        self.log.add("base", command="move_to", goal=[goal.x, goal.y, goal.yaw])
-        res = self.base.move_to(goal)
-        if not res.completed:
-            if MotionFailure.of(res.reason) is MotionFailure.HALTED:
-                self._check_halt()
-            raise TaskFault(Outcome.EMERGENCY_STOP, f"base stopped: {res.reason}")
+        self.moves.move_base(geo.reposition(self.base.pose(), k, step_m=step, ahead_m=ahead))
 
     def _holding(self, when: str, then: State) -> Step:
         """``then`` while the gripper still holds the object, else grasp_failed."""
