@@ -48,7 +48,9 @@ def load(path: str) -> dict[Key, tuple[str, str]]:
     try:
         return attempts(json.loads(Path(path).read_text(encoding="utf-8")))
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
-        raise SystemExit(f"compare_results: cannot read {path}: {type(exc).__name__}: {exc}")
+        raise SystemExit(
+            f"compare_results: cannot read {path}: {type(exc).__name__}: {exc}"
+        ) from None
 
 
 def main(argv: list[str]) -> int:

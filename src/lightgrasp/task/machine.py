@@ -100,10 +100,14 @@ def render_png(path: str | Path) -> Path:
         if spec.retry_to is not None and spec.retry_to is not s:
             loop = dict(arrow, connectionstyle="arc3,rad=-0.6", color="#6a1b9a")
             ax.annotate("", (-0.5, y[spec.retry_to]), (-0.5, y[s]), arrowprops=loop)
+        elif spec.retry_to is s:
+            ax.text(-0.6, y[s], "value fault: retry", ha="right", va="center", fontsize=8,
+                    color="#6a1b9a")  # fmt: skip
         for k, out in enumerate(o for o in spec.ends if o is not Outcome.DELIVERED):
-            ax.annotate(out.value, (1.3, y[s] - 0.3 * k), (0.55, y[s] - 0.3 * k),
-                        va="center", fontsize=8, color="#b71c1c",
-                        arrowprops={"arrowstyle": "<-", "color": "#b71c1c"})  # fmt: skip
+            yk = y[s] - 0.3 * k
+            red = {"arrowstyle": "->", "color": "#b71c1c"}
+            ax.annotate("", (1.2, yk), (0.6, yk), arrowprops=red)
+            ax.text(1.25, yk, out.value, va="center", fontsize=8, color="#b71c1c")
     ax.text(0.0, y[S.DONE] - 1.0, "delivered", ha="center", va="center", fontsize=10,
             bbox={"boxstyle": "round", "fc": "#c8e6c9", "ec": "#2e7d32"})  # fmt: skip
     ax.annotate("", (0.0, y[S.DONE] - 0.8), (0.0, y[S.DONE] - 0.25), arrowprops=arrow)
