@@ -81,7 +81,6 @@ class FrameRenderer:
         import mujoco
 
         from lightgrasp.kinematics import arm_from_config
-        from lightgrasp.sim import PlacedItem, SceneSpec, SimWorld
         from lightgrasp.task.site import site_from_world
 
         self._mj = mujoco
@@ -94,14 +93,7 @@ class FrameRenderer:
         if clash:
             raise LightgraspError(f"distractor names clash with the catalogue: {sorted(clash)}")
         self.every = ItemCatalogue(catalogue.items + cfg.distractors.items)
-        self._parked = {name: (PARK_X, 1.5 * k, 1.0) for k, name in enumerate(self.every.names())}
-        parked = tuple(
-            PlacedItem(n, "upright", self._parked[n], (1.0, 0.0, 0.0, 0.0), 0.0, (0, 0, 0, 0))
-            for n in self.every.names()
-        )
-        scene = SceneSpec(0, 0, parked, world_cfg.shelf.grasp_board_top)
-        self.world = SimWorld(robot_cfg, world_cfg, self.every, scene, settle_s=0.0)
-        w = self.world
+        self.world = w = self._parked_world(robot_cfg, world_cfg)
         m = w.model
         self.size = (w.camera.width, w.camera.height)
         self.out_size = tuple(out_size) if out_size is not None else self.size
@@ -124,6 +116,23 @@ class FrameRenderer:
         )
         self._geom_group = m.geom_group.copy()
         self._cam_fovy = m.cam_fovy.copy()
+        self._open_iso_renderer()
+
+    def _parked_world(self, robot_cfg: RobotConfig, world_cfg: WorldConfig) -> Any:
+        """One world holding every catalogue item and distractor, parked behind the robot."""
+        from lightgrasp.sim import PlacedItem, SceneSpec, SimWorld
+
+        self._parked = {name: (PARK_X, 1.5 * k, 1.0) for k, name in enumerate(self.every.names())}
+        parked = tuple(
+            PlacedItem(n, "upright", self._parked[n], (1.0, 0.0, 0.0, 0.0), 0.0, (0, 0, 0, 0))
+            for n in self.every.names()
+        )
+        scene = SceneSpec(0, 0, parked, world_cfg.shelf.grasp_board_top)
+        return SimWorld(robot_cfg, world_cfg, self.every, scene, settle_s=0.0)
+
+    def _open_iso_renderer(self) -> None:
+        """The padded renderer that draws objects alone, warmed up."""
+        mujoco, m = self._mj, self.world.model
         W, H = self.size
         self._pad = (W // 4, H // 2)
         self._iso = mujoco.Renderer(m, H + 2 * self._pad[1], W + 2 * self._pad[0])
@@ -135,7 +144,7 @@ class FrameRenderer:
         # Warm-up: the first render of a GL context differs from later ones in the last
         # bit of a few pixels (lazy GL state in Mesa's llvmpipe).
         for side in ("left", "right"):
-            w.camera.render(side)
+            self.world.camera.render(side)
             self._full_pixels(side, [self.class_names[0]])
 
     def close(self) -> None:
