@@ -85,7 +85,7 @@ def annotate_attempt(res: AttemptResult) -> np.ndarray | None:
 class TapCamera:
     """A camera that hands every frame the task captures to ``on_frame`` as well."""
 
-    def __init__(self, camera: Any, on_frame: Callable[[Any], None]) -> None:
+    def __init__(self, camera: Any, on_frame: Callable[[Any], object]) -> None:
         self._camera = camera
         self._on_frame = on_frame
 

@@ -120,8 +120,8 @@ def render_png(path: str | Path) -> Path:
     ax.set_xlim(-2.0, 2.2)
     ax.set_ylim(y[S.DONE] - 2.6, 0.7)
     ax.axis("off")
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110, bbox_inches="tight")
+    png = Path(path)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    return out
+    return png
