@@ -44,9 +44,9 @@ def arm2world(base: BasePose, robot_cfg: RobotConfig) -> np.ndarray:
     return mobile2world(base) @ mobile2arm_base(robot_cfg)
 
 
-def tcp_world(tcp2base: np.ndarray, arm2world_: np.ndarray) -> np.ndarray:
+def tcp_world(tcp2base: np.ndarray, arm_base2world: np.ndarray) -> np.ndarray:
     """The TCP position of ``tcp2base`` in the world."""
-    return transform_points(arm2world_, tcp2base[:3, 3])
+    return transform_points(arm_base2world, tcp2base[:3, 3])
 
 
 def base_goal_for(
@@ -164,7 +164,9 @@ def lift_pose(grasp_tcp: np.ndarray, m: MotionConfig) -> np.ndarray:
     return lift
 
 
-def retreat_pose(lift: np.ndarray, approach: np.ndarray, from_above: bool, m: MotionConfig):
+def retreat_pose(
+    lift: np.ndarray, approach: np.ndarray, from_above: bool, m: MotionConfig
+) -> np.ndarray:
     """Back along the approach by ``pregrasp_distance_m`` (a top grasp: straight up)."""
     retreat = lift.copy()
     if from_above:
@@ -205,7 +207,9 @@ def above_pose(place: np.ndarray, m: MotionConfig) -> np.ndarray:
     return above
 
 
-def back_off_pose(place: np.ndarray, approach: np.ndarray, from_above: bool, m: MotionConfig):
+def back_off_pose(
+    place: np.ndarray, approach: np.ndarray, from_above: bool, m: MotionConfig
+) -> np.ndarray:
     """After the release: up (top grasp) or back along the approach and a little up."""
     back = place.copy()
     if from_above:
@@ -216,7 +220,9 @@ def back_off_pose(place: np.ndarray, approach: np.ndarray, from_above: bool, m: 
     return back
 
 
-def clear_pose(back: np.ndarray, table_in_arm_z: float, robot_cfg: RobotConfig, m: MotionConfig):
+def clear_pose(
+    back: np.ndarray, table_in_arm_z: float, robot_cfg: RobotConfig, m: MotionConfig
+) -> np.ndarray:
     """Straight up above the placed items before the joint move swings the arm."""
     clear = back.copy()
     clear[2, 3] = min(
@@ -225,7 +231,9 @@ def clear_pose(back: np.ndarray, table_in_arm_z: float, robot_cfg: RobotConfig, 
     return clear
 
 
-def recover_poses(tcp: np.ndarray, robot_cfg: RobotConfig, m: MotionConfig):
+def recover_poses(
+    tcp: np.ndarray, robot_cfg: RobotConfig, m: MotionConfig
+) -> tuple[np.ndarray, np.ndarray]:
     """After a failure: up by ``recover_lift_m``, then back by ``recover_back_m``."""
     up = tcp.copy()
     up[2, 3] = min(up[2, 3] + m.recover_lift_m, robot_cfg.envelope.z[1])
