@@ -150,3 +150,35 @@ def test_a_bug_is_raised_not_reported_as_critical_error(make_rig) -> None:
         task.run_item("soup_can")
     assert task.halted is Outcome.CRITICAL_ERROR  # the robot is halted all the same
     assert task.halt_switch.source == "internal"
+
+
+@pytest.mark.parametrize(
+    ("reason", "outcome"),
+    [
+        ("contact", Outcome.EMERGENCY_STOP),
+        ("protective_stop", Outcome.EMERGENCY_STOP),
+        ("emergency_stop", Outcome.EMERGENCY_STOP),
+        ("no_ik", Outcome.UNREACHABLE),
+        ("connection_lost", Outcome.CRITICAL_ERROR),
+        ("timeout", Outcome.CRITICAL_ERROR),
+    ],
+)
+def test_motion_failures_are_typed(reason, outcome) -> None:
+    from lightgrasp.task import MotionFailure
+
+    assert MotionFailure.of(reason).outcome is outcome
+    assert MotionFailure.of("halted") is MotionFailure.HALTED
+
+
+@pytest.mark.parametrize(
+    ("refusal", "outcome"),
+    [
+        (Refusal.ENVELOPE, Outcome.UNREACHABLE),
+        (Refusal.JOINT_LIMITS, Outcome.UNREACHABLE),
+        (Refusal.BAD_TARGET, Outcome.UNREACHABLE),
+        (Refusal.SPEED, Outcome.CRITICAL_ERROR),
+        (Refusal.HALTED, Outcome.EMERGENCY_STOP),
+    ],
+)
+def test_refusals_are_typed(refusal, outcome) -> None:
+    assert refusal.outcome is outcome
