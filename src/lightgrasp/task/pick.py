@@ -162,7 +162,9 @@ class PickAndPlace:
             except UnsafeCommandError as exc:
                 return self._refused(exc)
             except HardwareError as exc:  # a device stopped answering or reported a fault
-                return Ended(Outcome.CRITICAL_ERROR, f"hardware fault: {exc}")
+                reason = f"hardware fault: {exc}"
+                self.halt(reason, outcome=Outcome.CRITICAL_ERROR, source="device")
+                return Ended(Outcome.CRITICAL_ERROR, reason)
             except InputError as exc:  # not a sensor value: a bug in our own code
                 self.halt(f"internal error: {exc}", outcome=Outcome.CRITICAL_ERROR,
                           source="internal")  # fmt: skip
