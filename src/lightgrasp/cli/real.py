@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
                 if session.task.halted is not None:
                     break
         except KeyboardInterrupt:
-            halt(session, "Ctrl-C")
+            halt(session, "operator interrupt (Ctrl-C)", source="cli")
             raise
     finally:
         session.close()

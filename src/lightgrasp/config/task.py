@@ -65,6 +65,24 @@ class MotionConfig:
         0.0, ge=0.0, le=2000.0, description="force = max(grip_force_n, this x item mass)"
     )
     settle_s: Num = Field(0.3, ge=0.0, le=10.0)
+    recover_lift_m: Num = Field(0.05, ge=0.0, le=0.5, description="after a failure: rise first")
+    recover_back_m: Num = Field(0.10, ge=0.0, le=0.5, description="... then back off horizontally")
+    carry_pull_in_m: Num = Field(
+        0.05, ge=0.0, le=0.5, description="the carry pose pulled this much towards the base"
+    )
+    carry_envelope_margin_m: Num = Field(
+        0.05, ge=0.0, le=0.5, description="... but kept this far inside the envelope"
+    )
+    place_above_fraction: Num = Field(
+        0.6, ge=0.0, le=5.0, description="above-slot height, x pregrasp_distance_m"
+    )
+    return_rise_m: Num = Field(
+        0.02, ge=0.0, le=0.5, description="a front grasp's back-off also rises this much"
+    )
+    reposition_step_m: Num = Field(0.15, ge=0.0, le=1.0, description="sideways detection retry")
+    min_depth_pixels: Int = Field(
+        20, ge=1, description="fewer valid depth pixels in the mask: a depth fault"
+    )
 
 
 @config_model

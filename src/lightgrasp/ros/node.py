@@ -161,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
         real.annotated_image,
         item=args.item,
         enable=enable,
-        stop=lambda: real.halt(run, "ROS stop service"),
+        stop=lambda: real.halt(run, "ROS stop service", source="ros"),
         reset=lambda: real.reset(run),
         armed=lambda: run.armed,
     )
@@ -178,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
         node.publish_status("ready", dry_run=args.dry_run, armed=False)
         executor.spin()
     except KeyboardInterrupt:
-        real.halt(run, "Ctrl-C")
+        real.halt(run, "Ctrl-C", source="ros")
     finally:
         run.close()
         node.destroy_node()

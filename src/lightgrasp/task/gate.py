@@ -43,7 +43,7 @@ from lightgrasp.kinematics import (
     forward,
 )
 from lightgrasp.task.events import EventLog
-from lightgrasp.task.outcomes import UnsafeCommandError
+from lightgrasp.task.outcomes import Refusal, UnsafeCommandError
 
 TCP_SPEED_LIMIT_M_S = 0.25  # the paper's TCP speed
 TCP_ACC_LIMIT_M_S2 = 0.5  # the paper's TCP acceleration
@@ -131,14 +131,17 @@ class GatedArm:
     def stop(self) -> None:
         self._arm.stop()
 
-    def halt(self, reason: str) -> None:
-        """Stop now (any thread) and refuse every later command until :meth:`reset`;
-        then the ``on_halt`` listeners (each failure is logged, never raised)."""
+    def halt(self, reason: str, *, stop: bool = True, **fields: object) -> None:
+        """Refuse every later command until :meth:`reset` (the first reason is kept), stop
+        the device now unless ``stop=False`` (the caller's thread may not touch it; the
+        device notices the halt itself), then run the ``on_halt`` listeners (each failure
+        is logged, never raised). Called by :class:`~lightgrasp.task.halt.HaltSwitch`."""
         self.halted = self.halted or reason
-        dev_halt = getattr(self._arm, "halt", None)
-        (dev_halt(reason) if dev_halt is not None else self._arm.stop())  # type: ignore[func-returns-value]
+        if stop:
+            dev_halt = getattr(self._arm, "halt", None)
+            (dev_halt(reason) if dev_halt is not None else self._arm.stop())  # type: ignore[func-returns-value]
         with self._halt_lock:
-            self._log.add("halt", reason=reason)
+            self._log.add("halt", reason=reason, **fields)
             for listener in self.on_halt:
                 try:
                     listener(reason)
@@ -151,37 +154,45 @@ class GatedArm:
         self._log.add("gate_reset")
 
     # -- checks ----------------------------------------------------------------------
-    def _refuse(self, cmd: str, why: str, **fields: object) -> UnsafeCommandError:
+    def _refuse(self, cmd: str, why: str, refusal: Refusal, **fields: object) -> UnsafeCommandError:
         self._log.add("gate", command=cmd, verdict="refused", reason=why, **fields)
         self.commands.append({"command": cmd, "verdict": "refused", "reason": why})
-        return UnsafeCommandError(why)
+        return UnsafeCommandError(why, refusal)
 
     def _check_common(self, cmd: str, speed: float, acc: float, vmax: float, amax: float) -> None:
         if self.halted is not None:
-            raise self._refuse(cmd, f"halted ({self.halted}): no further motion")
+            raise self._refuse(cmd, f"halted ({self.halted}): no further motion", Refusal.HALTED)
         if not (np.isfinite(speed) and np.isfinite(acc)) or speed <= 0 or acc <= 0:
-            raise self._refuse(cmd, f"speed/acceleration must be positive, got {speed}, {acc}")
+            raise self._refuse(
+                cmd, f"speed/acceleration must be positive, got {speed}, {acc}", Refusal.SPEED
+            )
         if speed > vmax + 1e-12 or acc > amax + 1e-12:
             raise self._refuse(
-                cmd, f"speed {speed} / acceleration {acc} above the limits {vmax} / {amax}"
+                cmd,
+                f"speed {speed} / acceleration {acc} above the limits {vmax} / {amax}",
+                Refusal.SPEED,
             )
 
     def _check_q(self, cmd: str, q: np.ndarray) -> None:
         q = np.asarray(q, dtype=float)
         if q.shape != (6,) or not np.all(np.isfinite(q)):
-            raise self._refuse(cmd, f"joint target must be 6 finite values, got {q!r}")
+            raise self._refuse(
+                cmd, f"joint target must be 6 finite values, got {q!r}", Refusal.BAD_TARGET
+            )
         lim = np.asarray(self._model.joint_limits, dtype=float)
         bad = np.nonzero((q < lim[:, 0] - 1e-9) | (q > lim[:, 1] + 1e-9))[0]
         if bad.size:
             j = int(bad[0])
-            raise self._refuse(cmd, f"joint {j + 1} target {q[j]:.3f} rad outside its limits")
+            why = f"joint {j + 1} target {q[j]:.3f} rad outside its limits"
+            raise self._refuse(cmd, why, Refusal.JOINT_LIMITS)
 
     def _check_tcp(self, cmd: str, flange2base: np.ndarray) -> np.ndarray:
         tcp2base = flange2base @ self._flange2tcp
         try:
             check_envelope(tcp2base[:3, 3], self._cfg.envelope)
         except OutOfEnvelopeError as exc:
-            raise self._refuse(cmd, str(exc), tcp=matrix_to_pose(tcp2base)) from exc
+            tcp = matrix_to_pose(tcp2base)
+            raise self._refuse(cmd, str(exc), Refusal.ENVELOPE, tcp=tcp) from exc
         return tcp2base
 
     # -- speed scaling -------------------------------------------------------------
@@ -228,6 +239,7 @@ class GatedArm:
             cmd,
             f"path leaves the envelope (+{m:g} m) at sample {k} of {len(P)}: TCP "
             f"({', '.join(f'{v:.3f}' for v in P[k])}) m",
+            Refusal.ENVELOPE,
         )
 
     def _accept(self, cmd: str, tcp2base: np.ndarray, v: float, a: float,
@@ -263,7 +275,8 @@ class GatedArm:
         self._accept("move_j", tcp2base, v, a, G, H, lead, q=q1, q_start=q0,
                      requested_speed=speed)  # fmt: skip
         if self.halted is not None:  # a halt while planning: nothing goes out
-            raise self._refuse("move_j", f"halted ({self.halted}): no further motion")
+            why = f"halted ({self.halted}): no further motion"
+            raise self._refuse("move_j", why, Refusal.HALTED)
         return self._motion("move_j", self._arm.move_j(q1, speed=v, acceleration=a))
 
     def move_l(self, flange2base: np.ndarray, *, speed: float, acceleration: float) -> MotionResult:
@@ -281,7 +294,8 @@ class GatedArm:
         self._accept("move_l", tcp2base, v, a, G, H, lead, requested_speed=speed,
                      flange_start=start, flange=end)  # fmt: skip
         if self.halted is not None:
-            raise self._refuse("move_l", f"halted ({self.halted}): no further motion")
+            why = f"halted ({self.halted}): no further motion"
+            raise self._refuse("move_l", why, Refusal.HALTED)
         return self._motion("move_l", self._arm.move_l(flange2base, speed=v, acceleration=a))
 
     def move_l_tcp(

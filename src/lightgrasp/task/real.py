@@ -151,24 +151,28 @@ def enable(run: RealRun) -> None:
     run.log.add("armed", armed=True)
 
 
-def halt(run: RealRun, reason: str) -> None:
-    """Stop everything now, from any thread: stopJ / stopL, base paused + queue cleared,
-    every later command refused, the run disarmed."""
+def halt(
+    run: RealRun,
+    reason: str,
+    *,
+    source: str = "operator",
+    outcome: Outcome = Outcome.EMERGENCY_STOP,
+) -> None:
+    """Stop everything now, from any thread, through the task's one halt path: stopJ /
+    stopL, base paused + queue cleared, every later command refused, the run disarmed."""
     run.armed = False
-    run.task.arm.halt(reason)
     try:
-        run.devices.base.stop()
+        run.task.halt(reason, outcome=outcome, source=source)
     finally:
         run.log.add("armed", armed=False, reason=reason)
 
 
 def reset(run: RealRun) -> None:
     """Clear a halt; the run stays disarmed until :func:`enable`."""
-    run.task.arm.reset()
+    run.task.halt_switch.reset()
     dev_reset = getattr(run.devices.arm, "reset", None)
     if dev_reset is not None:
         dev_reset()
-    run.task.halted = None
     run.armed = False
     run.log.add("reset")
 
@@ -283,7 +287,7 @@ def build_run(
     from lightgrasp.hardware.dryrun import CommandPrinter
     from lightgrasp.hardware.factory import build_devices, build_dry_run
     from lightgrasp.kinematics import arm_from_config
-    from lightgrasp.task import GatedArm, PickAndPlace
+    from lightgrasp.task.build import build_task
     from lightgrasp.task.site import site_from_world
 
     hw = load_hardware_config(config)
@@ -316,18 +320,12 @@ def build_run(
         if camera is not None:
             devices.camera = camera
     log = EchoLog(printer)
-    gated = GatedArm(devices.arm, robot_cfg, model, log)
-    gated.on_halt.append(lambda reason: devices.base.stop())  # every halt pauses the base
-    task = PickAndPlace(
-        arm=gated,
-        gripper=devices.gripper,
-        base=devices.base,
-        camera=devices.camera,
-        perceiver=make_perceiver(hw, task_cfg, devices.camera, perception),
+    task = build_task(
+        devices,
         robot_cfg=robot_cfg,
-        arm_model=model,
         task_cfg=task_cfg,
         site=site,
+        perceiver=make_perceiver(hw, task_cfg, devices.camera, perception),
         log=log,
         item_masses_kg=catalogue.masses_kg(),
     )
@@ -361,9 +359,11 @@ def run_item(run: RealRun, item: str) -> AttemptResult:
         select(item)  # a replay plays the frames recorded for this item
     try:
         return run.task.run_item(item)
-    except HardwareError as exc:
-        halt(run, f"hardware error: {exc}")
-        run.task.halted = Outcome.CRITICAL_ERROR
+    except KeyboardInterrupt:  # Ctrl-C: the one halt path, then let the CLI end
+        run.task.halt("operator interrupt (Ctrl-C)", source="cli")
+        raise
+    except HardwareError as exc:  # outside the state machine (e.g. selecting the replay)
+        run.task.halt(f"hardware error: {exc}", outcome=Outcome.CRITICAL_ERROR, source="device")
         run.log.add("outcome", item=item, outcome="critical_error", reason=str(exc))
         return AttemptResult(item=item, outcome=Outcome.CRITICAL_ERROR, reason=str(exc))
 
