@@ -54,9 +54,9 @@ class ContactEvent:
     time_s: float
 
 
-
 def _never() -> bool:
     return False
+
 
 class SimWorld:
     """The simulated benchmark world.
