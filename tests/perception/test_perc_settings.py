@@ -31,15 +31,14 @@ def test_depth_range_is_the_cameras_and_thresholds_the_tasks(configs) -> None:
 
 
 def test_another_camera_range_reaches_the_pipeline(configs, tmp_path: Path) -> None:
+    """The depth range is used where depth is segmented: the detector+fallback stage."""
     data = copy.deepcopy(load_yaml(default_robot_config_path()))
     data["camera"]["depth_range_m"] = [0.5, 6.0]
     robot = robot_config_from_dict(data)
-    files = {"detector": "tiny_detector", "segmenter": "tiny_segmenter"}
-    for role, stem in files.items():
-        shutil.copy(FIX / f"{stem}.onnx", tmp_path / MODEL_FILES[role])
-    perceiver = ModelPerceiver.from_task_config(
-        configs[1], models_dir=tmp_path, threads=1, robot_cfg=robot
-    )
-    assert (perceiver.pipeline.min_depth, perceiver.pipeline.max_depth) == (0.5, 6.0)
-    default = ModelPerceiver.from_task_config(configs[1], models_dir=tmp_path, threads=1)
-    assert default.pipeline.min_depth == pytest.approx(0.3)
+    shutil.copy(FIX / "tiny_detector.onnx", tmp_path / MODEL_FILES["detector"])
+    kw = {"pipeline": "detector+fallback", "models_dir": tmp_path, "threads": 1}
+    perceiver = ModelPerceiver.from_task_config(configs[1], robot_cfg=robot, **kw)
+    stage = perceiver.pipeline.masks
+    assert (stage.min_depth, stage.max_depth) == (0.5, 6.0)
+    default = ModelPerceiver.from_task_config(configs[1], **kw)
+    assert default.pipeline.masks.min_depth == pytest.approx(0.3)
