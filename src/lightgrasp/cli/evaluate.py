@@ -68,8 +68,11 @@ def _emit_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     from lightgrasp.bench.progress import progress_bar
+    from lightgrasp.config import load_robot_config
+    from lightgrasp.config.task import load_task_config
     from lightgrasp.data.evaluate import evaluate_masks
-    from lightgrasp.perception.pipeline import PerceptionPipeline, PipelineConfig
+    from lightgrasp.perception.pipeline import PerceptionPipeline
+    from lightgrasp.perception.settings import pipeline_config
     from lightgrasp.pipelines import DEFAULT_PIPELINE, check_pipeline
 
     if not args.data.is_dir():
@@ -82,9 +85,11 @@ def run(args: argparse.Namespace) -> int:
     for name in args.pipeline or [DEFAULT_PIPELINE]:
         if not check_pipeline(name).promptable and args.prompt == "gt":
             raise InputError(f"the {name} pipeline has no prompt: use --prompt detector")
-        pipe = PerceptionPipeline.from_config(
-            PipelineConfig(pipeline=name, models_dir=args.models, threads=args.threads)
-        )
+        cfg = pipeline_config(
+            load_task_config(), load_robot_config(), pipeline=name, models_dir=args.models,
+            threads=args.threads,
+        )  # fmt: skip
+        pipe = PerceptionPipeline.from_config(cfg)
         with progress_bar(_frames(args), f"evaluate {name}", enabled=not args.quiet) as bar:
             summary, _ = evaluate_masks(
                 pipe, args.data, args.split, args.prompt, limit=args.limit,

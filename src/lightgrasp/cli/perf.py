@@ -219,15 +219,20 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
 
     from lightgrasp.bench.hardware import hardware_report
     from lightgrasp.config import load_robot_config
+    from lightgrasp.config.task import load_task_config
     from lightgrasp.geometry import CameraIntrinsics
-    from lightgrasp.perception.pipeline import PerceptionPipeline, PipelineConfig
+    from lightgrasp.perception.pipeline import PerceptionPipeline
+    from lightgrasp.perception.settings import pipeline_config
 
     if args.frames < 1 or args.warmup < 0 or args.threads < 1:
         raise InputError("--frames and --threads must be >= 1, --warmup >= 0")
-    cfg = PipelineConfig(pipeline=args.pipeline, models_dir=args.models, threads=args.threads)
+    robot = load_robot_config()
+    cfg = pipeline_config(
+        load_task_config(), robot, pipeline=args.pipeline, models_dir=args.models,
+        threads=args.threads,
+    )  # fmt: skip
     pipe = PerceptionPipeline.from_config(cfg)
     data = load_frames(args.seed, args.cache)
-    robot = load_robot_config()
     frames = []
     for i in range(len(data["item"])):
         fx, fy, cx, cy, w, h = data["K"][i]
