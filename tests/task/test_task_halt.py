@@ -161,6 +161,10 @@ def test_a_bug_is_raised_not_reported_as_critical_error(make_rig) -> None:
         ("no_ik", Outcome.UNREACHABLE),
         ("connection_lost", Outcome.CRITICAL_ERROR),
         ("timeout", Outcome.CRITICAL_ERROR),
+        ("safeguard_stop", Outcome.EMERGENCY_STOP),
+        ("safety_violation", Outcome.EMERGENCY_STOP),
+        ("safety_fault", Outcome.EMERGENCY_STOP),
+        ("stopped", Outcome.CRITICAL_ERROR),  # a stop nobody of ours sent
     ],
 )
 def test_motion_failures_are_typed(reason, outcome) -> None:
@@ -168,6 +172,18 @@ def test_motion_failures_are_typed(reason, outcome) -> None:
 
     assert MotionFailure.of(reason).outcome is outcome
     assert MotionFailure.of("halted") is MotionFailure.HALTED
+    assert MotionFailure.of("stopped").interrupted and MotionFailure.of("halted").interrupted
+    assert not MotionFailure.of(reason).interrupted or reason == "stopped"
+
+
+def test_operator_stop_mid_move_keeps_the_halts_outcome() -> None:
+    """The real-path campaign: STOP mid moveJ / moveL on the ur_rtde double ends the attempt
+    as the halt's emergency_stop, not as a motion failure."""
+    from lightgrasp.bench.realpath import run_case
+
+    for case in ("STOP mid moveJ", "STOP mid moveL"):
+        res = run_case(case)
+        assert res.outcome == "emergency_stop", (case, res)
 
 
 @pytest.mark.parametrize(

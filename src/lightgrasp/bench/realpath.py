@@ -187,10 +187,13 @@ def run_case(case: str, item: str = "soup_can") -> CaseResult:
                 prepare(run)
                 outcome = run_item(run, item).outcome.value
             except Exception as exc:  # noqa: BLE001 - a device error in prepare halts too
+                from lightgrasp.task.outcomes import Outcome
                 from lightgrasp.task.real import halt
 
-                halt(run, f"prepare failed: {exc}")
-                outcome = "critical_error"
+                # the first halt wins: an operator STOP during prepare keeps its outcome
+                halt(run, f"prepare failed: {exc}", outcome=Outcome.CRITICAL_ERROR,
+                     source="device")  # fmt: skip
+                outcome = (run.task.halted or Outcome.CRITICAL_ERROR).value
             time.sleep(0.05)  # anything still in flight lands before counting
             t_halt = halts[0] if halts else float("inf")
             mir = d.mir

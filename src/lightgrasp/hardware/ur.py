@@ -25,9 +25,11 @@ Outcomes: a move that did not complete becomes ``MotionResult(False, reason)`` w
 reason "connection_lost" (an RTDE call raised or the interface reports disconnected),
 "protective_stop", "emergency_stop", "safeguard_stop", "safety_violation",
 "safety_fault" (the safety status bits), "no_ik", "ik_mismatch", "safety_limits",
-"timeout", "halted" or "stopped". The task maps "protective_stop" / "emergency_stop" to
-its emergency-stop outcome, "no_ik" to "unreachable" and the others to
-"critical_error"; all of those halt the robot.
+"timeout", "halted" or "stopped". The task (``task.outcomes.MotionFailure``) maps the
+safety stops ("protective_stop", "emergency_stop", "safeguard_stop", "safety_violation",
+"safety_fault") to its emergency-stop outcome, "no_ik" to "unreachable", "halted" /
+"stopped" after a halt to the halt's own outcome, and the others to "critical_error";
+all of those halt the robot.
 """
 
 from __future__ import annotations

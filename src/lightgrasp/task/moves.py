@@ -67,7 +67,7 @@ class Moves:
         if res.completed:
             return
         failure = MotionFailure.of(res.reason)
-        if failure is MotionFailure.HALTED:
+        if failure.interrupted:
             self.check_halt()
         outcome = failure.outcome
         if outcome is Outcome.UNREACHABLE:
@@ -81,6 +81,6 @@ class Moves:
         self.log.add("base", command="move_to", goal=[goal.x, goal.y, goal.yaw])
         res = self.base.move_to(goal)
         if not res.completed:
-            if MotionFailure.of(res.reason) is MotionFailure.HALTED:
+            if MotionFailure.of(res.reason).interrupted:
                 self.check_halt()
             raise TaskFault(Outcome.EMERGENCY_STOP, f"base stopped: {res.reason}")

@@ -49,8 +49,12 @@ class MotionFailure(StrEnum):
     CONTACT = "contact"
     PROTECTIVE_STOP = "protective_stop"
     EMERGENCY_STOP = "emergency_stop"
+    SAFEGUARD_STOP = "safeguard_stop"  # UR safety system: a safeguard input opened
+    SAFETY_VIOLATION = "safety_violation"
+    SAFETY_FAULT = "safety_fault"
     NO_IK = "no_ik"
     HALTED = "halted"  # a halt (any source) interrupted the motion
+    STOPPED = "stopped"  # a stopJ / stopL ended the move: a halt's, else nobody's
     OTHER = "other"  # anything else a driver reports (timeouts, lost connections...)
 
     @classmethod
@@ -66,9 +70,14 @@ class MotionFailure(StrEnum):
         halt stands for)."""
         if self is MotionFailure.NO_IK:
             return Outcome.UNREACHABLE
-        if self is MotionFailure.OTHER:
+        if self in (MotionFailure.OTHER, MotionFailure.STOPPED):
             return Outcome.CRITICAL_ERROR
         return Outcome.EMERGENCY_STOP
+
+    @property
+    def interrupted(self) -> bool:
+        """A stop ended the move: the halt it came from, if any, decides the outcome."""
+        return self in (MotionFailure.HALTED, MotionFailure.STOPPED)
 
 
 class Refusal(StrEnum):
