@@ -10,8 +10,9 @@ from lightgrasp.config.items import ItemCatalogue
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.config.world import WorldConfig
-from lightgrasp.kinematics import arm_from_config
+from lightgrasp.kinematics import arm_base2world, arm_from_config
 from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
+from lightgrasp.task.obstacles import site_obstacles
 from lightgrasp.task.site import site_from_world
 
 
@@ -52,7 +53,8 @@ def build_sim_task(
     world = SimWorld(robot_cfg, world_cfg, catalogue, scene, q_init=site.observe_q_array)
     log = EventLog(clock=lambda: world.sim_time)
     model = arm_from_config(robot_cfg.arm)
-    gated = GatedArm(world.arm, robot_cfg, model, log)
+    gated = GatedArm(world.arm, robot_cfg, model, log, obstacles=site_obstacles(world_cfg),
+                     arm2world=lambda: arm_base2world(world.base.pose(), robot_cfg))  # fmt: skip
     task = PickAndPlace(
         arm=gated,
         gripper=world.gripper,

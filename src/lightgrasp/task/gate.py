@@ -16,7 +16,10 @@ the planned acceleration by up to 25 %) and sends the scaled values. The target 
 in the envelope and every sample of the path within ``PATH_MARGIN_M`` (0.20 m) of it:
 the envelope bounds grasp targets, and a joint move between two of them sweeps past
 its faces (up to 0.176 m, towards the arm's base, over the simulated Level 1-3 runs);
-a path that starts outside may only leave towards it.
+a path that starts outside may only leave towards it. With ``obstacles`` (world-frame
+boxes of the shelf and the table, :mod:`lightgrasp.task.obstacles`) and ``arm2world``
+(the arm base's pose in the world now) the same samples of the TCP, the fingertips and
+the wrist camera must not pass through any of them.
 Higher limits need an explicit ``tcp_limits`` override, which is logged.
 
 Halts: :meth:`GatedArm.halt` (any thread) stops the device at once, latches, tells the
@@ -28,11 +31,12 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from lightgrasp.config.robot import RobotConfig
+from lightgrasp.errors import InputError
 from lightgrasp.geometry import invert, matrix_to_pose
 from lightgrasp.hardware.protocols import Arm, MotionResult
 from lightgrasp.kinematics import (
@@ -43,6 +47,7 @@ from lightgrasp.kinematics import (
     forward,
 )
 from lightgrasp.task.events import EventLog
+from lightgrasp.task.obstacles import ObstacleBox, first_hit, tool_points
 from lightgrasp.task.outcomes import UnsafeCommandError
 
 TCP_SPEED_LIMIT_M_S = 0.25  # the paper's TCP speed
@@ -83,7 +88,8 @@ class GatedArm:
     """An Arm whose every command is checked against the robot's limits first.
 
     ``tcp_limits`` (m/s, m/s^2) replaces the paper's TCP limits; it is logged once as
-    ``kind="gate_override"``.
+    ``kind="gate_override"``. ``obstacles`` (world frame) need ``arm2world``, which
+    returns the arm base -> world transform at the time of a command.
     """
 
     def __init__(
@@ -94,7 +100,14 @@ class GatedArm:
         log: EventLog,
         *,
         tcp_limits: tuple[float, float] | None = None,
+        obstacles: Sequence[ObstacleBox] = (),
+        arm2world: Callable[[], np.ndarray] | None = None,
     ) -> None:
+        if obstacles and arm2world is None:
+            raise InputError("obstacles in the world frame need arm2world (the arm base pose)")
+        self._obstacles = tuple(obstacles)
+        self._arm2world = arm2world
+        self._tool_points = tool_points(robot_cfg)
         self._arm = arm
         self._cfg = robot_cfg
         self._model = arm_model
@@ -186,35 +199,59 @@ class GatedArm:
 
     # -- speed scaling -------------------------------------------------------------
     def _joint_path_tcp(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """(N, 4, 4) TCP poses sampled along the joint path q0 -> q1."""
         lead = float(np.max(np.abs(q1 - q0)))
         n = max(int(math.ceil(lead / PATH_STEP_RAD)), 8) + 1
         s = np.linspace(0.0, 1.0, n)
-        return np.array([(forward(q0 + si * (q1 - q0), self._model) @ self._flange2tcp)[:3, 3]
+        return np.array([forward(q0 + si * (q1 - q0), self._model) @ self._flange2tcp
                          for si in s])  # fmt: skip
 
     def _linear_path_tcp(self, T0: np.ndarray, T1: np.ndarray) -> np.ndarray:
+        """(N, 4, 4) TCP poses along the straight flange move T0 -> T1 (slerped)."""
         from lightgrasp.geometry import matrix_to_rotvec, rotvec_to_matrix
 
         d = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
         n = max(int(math.ceil(d / PATH_STEP_M)), 8) + 1
         rv = matrix_to_rotvec(T0[:3, :3].T @ T1[:3, :3])
-        r = self._flange2tcp[:3, 3]
-        pts = []
-        for si in np.linspace(0.0, 1.0, n):
-            R = T0[:3, :3] @ rotvec_to_matrix(si * rv)
-            pts.append((1 - si) * T0[:3, 3] + si * T1[:3, 3] + R @ r)
-        return np.array(pts)
+        out = np.empty((n, 4, 4))
+        for i, si in enumerate(np.linspace(0.0, 1.0, n)):
+            T = np.eye(4)
+            T[:3, :3] = T0[:3, :3] @ rotvec_to_matrix(si * rv)
+            T[:3, 3] = (1 - si) * T0[:3, 3] + si * T1[:3, 3]
+            out[i] = T @ self._flange2tcp
+        return out
 
     def scaled_joint_speeds(
         self, q0: np.ndarray, q1: np.ndarray, speed: float, acc: float
     ) -> tuple[float, float]:
         """(speed, acceleration) for a moveJ q0 -> q1 that keeps the TCP in its limits."""
         q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
-        G, H = _path_bounds(self._joint_path_tcp(q0, q1))
+        G, H = _path_bounds(self._joint_path_tcp(q0, q1)[:, :3, 3])
         lead = float(np.max(np.abs(q1 - q0)))
         return scale_for_tcp(lead, G, H, speed, acc, self.tcp_speed_limit, self.tcp_acc_limit)
 
-    def _check_path(self, cmd: str, P: np.ndarray) -> None:
+    def _check_path(self, cmd: str, poses: np.ndarray) -> np.ndarray:
+        """Envelope, then obstacles, along the TCP poses (N, 4, 4); the TCP points."""
+        P = poses[:, :3, 3]
+        self._check_envelope_path(cmd, P)
+        if self._obstacles and self._arm2world is not None:
+            self._check_obstacles(cmd, poses, self._arm2world())
+        return P
+
+    def _check_obstacles(self, cmd: str, poses: np.ndarray, arm2world: np.ndarray) -> None:
+        world = np.einsum("ij,njk->nik", arm2world, poses)
+        tracks = np.einsum("nij,kj->kni", world[:, :3, :3], self._tool_points)
+        hit = first_hit(tracks + world[None, :, :3, 3], self._obstacles)
+        if hit is None:
+            return
+        raise self._refuse(
+            cmd,
+            f"path runs the {hit.point} into the {hit.obstacle} at sample {hit.sample} of "
+            f"{hit.samples}: from ({', '.join(f'{v:.3f}' for v in hit.position)}) m (world)",
+            obstacle=hit.obstacle,
+        )
+
+    def _check_envelope_path(self, cmd: str, P: np.ndarray) -> None:
         e, m = self._cfg.envelope, PATH_MARGIN_M
         lo = np.array([e.x[0], e.y[0], e.z[0]]) - m
         hi = np.array([e.x[1], e.y[1], e.z[1]]) + m
@@ -254,8 +291,7 @@ class GatedArm:
         q1 = np.asarray(q, float)
         tcp2base = self._check_tcp("move_j", forward(q1, self._model))
         q0 = np.asarray(self._arm.joint_positions(), float)
-        P = self._joint_path_tcp(q0, q1)
-        self._check_path("move_j", P)
+        P = self._check_path("move_j", self._joint_path_tcp(q0, q1))
         G, H = _path_bounds(P)
         lead = float(np.max(np.abs(q1 - q0)))
         v, a = scale_for_tcp(lead, G, H, speed, acceleration, self.tcp_speed_limit,
@@ -271,8 +307,7 @@ class GatedArm:
         self._check_common("move_l", speed, acceleration, s.linear_m_s, s.linear_acc_m_s2)
         tcp2base = self._check_tcp("move_l", flange2base)
         T0 = self._arm.flange_pose()
-        P = self._linear_path_tcp(T0, np.asarray(flange2base, float))
-        self._check_path("move_l", P)
+        P = self._check_path("move_l", self._linear_path_tcp(T0, np.asarray(flange2base, float)))
         G, H = _path_bounds(P)
         lead = float(np.linalg.norm(flange2base[:3, 3] - T0[:3, 3]))
         v, a = scale_for_tcp(lead, G, H, speed, acceleration, self.tcp_speed_limit,

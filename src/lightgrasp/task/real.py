@@ -282,14 +282,16 @@ def build_run(
     from lightgrasp.config.world import load_world_config
     from lightgrasp.hardware.dryrun import CommandPrinter
     from lightgrasp.hardware.factory import build_devices, build_dry_run
-    from lightgrasp.kinematics import arm_from_config
+    from lightgrasp.kinematics import arm_base2world, arm_from_config
     from lightgrasp.task import GatedArm, PickAndPlace
+    from lightgrasp.task.obstacles import site_obstacles
     from lightgrasp.task.site import site_from_world
 
     hw = load_hardware_config(config)
     robot_cfg = load_robot_config(hw.robot_config)
     task_cfg = load_task_config(hw.task_config)
-    site = site_from_world(load_world_config(hw.world_config))
+    world_cfg = load_world_config(hw.world_config)
+    site = site_from_world(world_cfg)
     catalogue = load_item_catalogue(hw.items_config)
     model = arm_from_config(robot_cfg.arm)
     printer = CommandPrinter(stream)
@@ -316,7 +318,8 @@ def build_run(
         if camera is not None:
             devices.camera = camera
     log = EchoLog(printer)
-    gated = GatedArm(devices.arm, robot_cfg, model, log)
+    gated = GatedArm(devices.arm, robot_cfg, model, log, obstacles=site_obstacles(world_cfg),
+                     arm2world=lambda: arm_base2world(devices.base.pose(), robot_cfg))  # fmt: skip
     gated.on_halt.append(lambda reason: devices.base.stop())  # every halt pauses the base
     task = PickAndPlace(
         arm=gated,
