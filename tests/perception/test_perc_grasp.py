@@ -15,6 +15,7 @@ from lightgrasp.perception.synthetic import SHELF_TOP_Z, Box, Cylinder, shelf_sc
 GRIPPER = load_robot_config().gripper
 MAX_W = (GRIPPER.stroke_mm[1] - 2 * GRIPPER.clearance_mm) / 1000.0  # 0.075 with 5 mm clearance
 Z0 = SHELF_TOP_Z
+HALF_PAD = GRIPPER.finger_depth_mm / 2000.0  # TCP (between the pads) -> fingertips
 CAN = Cylinder((0.55, 0.0, Z0 + 0.061), 0.033, 0.122)  # soup can, 66 x 122 mm
 
 
@@ -79,8 +80,10 @@ def test_lying_can_top_grasp_across_its_axis(yaw_deg):
     assert abs(g.closing @ np.array(axis)) < 0.05  # across the can's axis
     y_tool = g.tcp2base[:3, 1]
     assert y_tool[0] < 1e-9  # the camera side (tool y) points away from the shelf
-    # fingertips at top - min(finger depth - 6 mm, half the height + 6 mm): at the equator
-    assert g.tcp2base[2, 3] == pytest.approx(Z0 + 0.066 - (0.038 - 0.006), abs=0.003)
+    # fingertips at top - min(finger depth - 6 mm, half the height + 6 mm): at the equator;
+    # the TCP (between the pads) half a pad length (19 mm) above them
+    tip = g.tcp2base[:3, 3] + HALF_PAD * g.approach
+    assert tip[2] == pytest.approx(Z0 + 0.066 - (0.038 - 0.006), abs=0.003)
     assert np.hypot(g.tcp2base[0, 3] - 0.55, g.tcp2base[1, 3]) < 0.008
     assert 0.05 < g.object_width_m <= MAX_W
     # 3-D roll matches the true axis; the 2-D one suffers perspective (paper fig. 7).
@@ -121,7 +124,8 @@ def test_upright_box_too_wide_from_the_front_is_grasped_from_above_across_58mm()
     assert g.posture == "upright" and g.strategy == "rotated_90"
     assert np.allclose(g.approach, [0, 0, -1]) and abs(g.closing[0]) > 0.99
     assert g.object_width_m == pytest.approx(0.058, abs=0.006)
-    assert g.tcp2base[2, 3] == pytest.approx(Z0 + 0.15 - (0.038 - 0.006), abs=0.003)
+    tip = g.tcp2base[:3, 3] + HALF_PAD * g.approach
+    assert tip[2] == pytest.approx(Z0 + 0.15 - (0.038 - 0.006), abs=0.003)
 
 
 def test_top_face_not_in_view_means_no_top_grasp():

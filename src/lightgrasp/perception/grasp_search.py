@@ -305,6 +305,10 @@ class GraspSearch:
                 "collision",
                 width=width,
             )
+        if c.kind == "top":
+            # the checks above place the fingertips at ``tcp``; the TCP is the centre
+            # between the pads (robot config, simulator), half a pad length back
+            tcp = tcp - c.R[:, 2] * (st.fd / 2.0)
         return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
 
     def _camera_hits(self, R: np.ndarray, tcp: np.ndarray) -> int:
