@@ -128,6 +128,17 @@ def test_upright_box_too_wide_from_the_front_is_grasped_from_above_across_58mm()
     assert tip[2] == pytest.approx(Z0 + 0.15 - (0.038 - 0.006), abs=0.003)
 
 
+def test_flat_lying_box_from_above_keeps_the_pads_off_the_board():
+    # a bar of soap lying flat (90 x 60 x 30 mm): the pads reach half a pad length
+    # (19 mm) past the TCP; their tips must stay above the board it lies on
+    soap = Box((0.55, 0.0, Z0 + 0.015), (0.06, 0.09, 0.03))
+    g, _ = _plan([(1, soap)], soap.center, posture="lying")
+    assert np.allclose(g.approach, [0, 0, -1])
+    tip = g.tcp2base[:3, 3] + HALF_PAD * g.approach
+    assert tip[2] >= Z0 + 0.005
+    assert tip[2] <= Z0 + 0.030 - 0.004  # and still pinch the bar
+
+
 def test_top_face_not_in_view_means_no_top_grasp():
     box = Box((0.55, 0.0, Z0 + 0.075), (0.058, 0.10, 0.15))
     with pytest.raises(NoGraspError, match="wide") as exc:
