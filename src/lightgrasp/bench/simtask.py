@@ -12,6 +12,7 @@ from lightgrasp.config.task import TaskConfig
 from lightgrasp.config.world import WorldConfig
 from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
 from lightgrasp.task.build import build_task
+from lightgrasp.task.obstacles import site_obstacles
 from lightgrasp.task.site import site_from_world
 
 
@@ -60,5 +61,6 @@ def build_sim_task(
         log=log,
         item_masses_kg=catalogue.masses_kg(),
         camera=camera(world) if camera is not None else None,
+        obstacles=site_obstacles(world_cfg),
     )
     return SimTask(world, task, task.arm, log)

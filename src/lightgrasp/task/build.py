@@ -9,15 +9,16 @@ touch the simulator itself. Real drivers are stopped at once from any thread.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
-from lightgrasp.kinematics import arm_from_config
+from lightgrasp.kinematics import arm_base2world, arm_from_config
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
 from lightgrasp.task.halt import HaltSwitch
+from lightgrasp.task.obstacles import ObstacleBox
 from lightgrasp.task.perceivers import Perceiver
 from lightgrasp.task.pick import PickAndPlace
 from lightgrasp.task.site import Site
@@ -33,12 +34,22 @@ def build_task(
     log: EventLog,
     item_masses_kg: Mapping[str, float] | None = None,
     camera: Any = None,
+    obstacles: Sequence[ObstacleBox] = (),
 ) -> PickAndPlace:
     """The task on ``devices``: every arm command through a :class:`GatedArm`, every
     stop through one :class:`HaltSwitch` (``task.halt_switch``); ``camera`` replaces
-    ``devices.camera`` (a wrapper, e.g. the console's frame tap)."""
+    ``devices.camera`` (a wrapper, e.g. the console's frame tap). ``obstacles`` (world
+    frame, e.g. :func:`~lightgrasp.task.obstacles.site_obstacles`) are checked along every
+    arm path, placed with the base's current pose."""
     model = arm_from_config(robot_cfg.arm)
-    gated = GatedArm(devices.arm, robot_cfg, model, log)
+    gated = GatedArm(
+        devices.arm,
+        robot_cfg,
+        model,
+        log,
+        obstacles=obstacles,
+        arm2world=(lambda: arm_base2world(devices.base.pose(), robot_cfg)) if obstacles else None,
+    )
     watch = getattr(devices, "watch_halt", None)
     halt = HaltSwitch(arm=gated, base=devices.base, log=log, thread_safe_devices=watch is None)
     if watch is not None:

@@ -87,6 +87,7 @@ class Refusal(StrEnum):
     SPEED = "speed"  # speed / acceleration not positive or above the limits
     JOINT_LIMITS = "joint_limits"
     ENVELOPE = "envelope"
+    COLLISION = "collision"  # the path runs the tool into the shelf or the table
     BAD_TARGET = "bad_target"  # not 6 finite joint values
 
     @property

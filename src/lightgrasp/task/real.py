@@ -288,12 +288,14 @@ def build_run(
     from lightgrasp.hardware.factory import build_devices, build_dry_run
     from lightgrasp.kinematics import arm_from_config
     from lightgrasp.task.build import build_task
+    from lightgrasp.task.obstacles import site_obstacles
     from lightgrasp.task.site import site_from_world
 
     hw = load_hardware_config(config)
     robot_cfg = load_robot_config(hw.robot_config)
     task_cfg = load_task_config(hw.task_config)
-    site = site_from_world(load_world_config(hw.world_config))
+    world_cfg = load_world_config(hw.world_config)
+    site = site_from_world(world_cfg)
     catalogue = load_item_catalogue(hw.items_config)
     model = arm_from_config(robot_cfg.arm)
     printer = CommandPrinter(stream)
@@ -328,6 +330,7 @@ def build_run(
         perceiver=make_perceiver(hw, task_cfg, devices.camera, perception),
         log=log,
         item_masses_kg=catalogue.masses_kg(),
+        obstacles=site_obstacles(world_cfg),
     )
     return RealRun(task, devices, log, printer, site, robot_cfg, catalogue, hw=hw, armed=dry_run)
 
