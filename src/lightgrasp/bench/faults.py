@@ -354,7 +354,8 @@ def run_fault(
         world, task, gated, log = sim.world, sim.task, sim.gated, sim.log
         log.add("fault", name=spec.name, expected=spec.expected, item=item)
         spec.setup(world, task, item)
-        observed, reason, error, states = "exception", "", "", ()
+        observed, reason, error = "exception", "", ""
+        states: tuple[str, ...] = ()
         try:
             res = task.run_item(item)
             observed, reason, states = res.outcome.value, res.reason, tuple(res.states)

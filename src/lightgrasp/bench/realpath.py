@@ -24,6 +24,7 @@ from typing import Any
 import yaml
 
 from lightgrasp.config.hardware import default_hardware_config_path
+from lightgrasp.errors import InputError
 from lightgrasp.hardware.loopback import (
     MiREmulator,
     RobotiqEmulator,
@@ -57,6 +58,8 @@ def doubles(*, time_scale: float = 0.05, object_width_mm: float = 60.0) -> Itera
 
     camera = ReplayCamera(REPLAY)
     q0, base0 = camera.initial_state()
+    if q0 is None:
+        raise InputError(f"replay {REPLAY} records no joint positions with its first frame")
     configs = default_hardware_config_path().parent
     model = arm_from_config(load_robot_config(configs / "robot.yaml").arm)
     ctl = FakeController(model, q0, time_scale=time_scale)

@@ -16,11 +16,11 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 from lightgrasp.bench.executor import worker_cached
 from lightgrasp.bench.frames import save_attempt_frames, write_png
-from lightgrasp.bench.records import AttemptRecord
+from lightgrasp.bench.records import OUTCOMES, AttemptRecord, Outcome
 from lightgrasp.config.items import ItemCatalogue
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.task import TaskConfig
@@ -116,6 +116,10 @@ def model_facts(perceiver: Any) -> dict[str, Any]:
     return {"pipeline": pipe.pipeline, "models": models}
 
 
+def _is_outcome(name: str) -> TypeGuard[Outcome]:
+    return name in OUTCOMES
+
+
 def make_record(
     level: int,
     trial: int,
@@ -127,11 +131,12 @@ def make_record(
     annotated: str | None,
 ) -> AttemptRecord:
     delivered = bool(world.delivered(res.item))
-    outcome = res.outcome.value
-    reason = res.reason
+    outcome, reason = res.outcome.value, res.reason
     if outcome == "delivered" and not delivered:
         outcome = "dropped" if world.dropped(res.item) else "misplaced"
         reason = "the task reported delivery but the item is not resting in the delivery zone"
+    if not _is_outcome(outcome):
+        raise InputError(f"attempt outcome {outcome!r} is not one of {', '.join(OUTCOMES)}")
     grasp: dict[str, Any] = {}
     if res.grasp is not None:
         g = res.grasp

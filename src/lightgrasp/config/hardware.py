@@ -132,6 +132,11 @@ class RobotiqConfig:
             raise FieldError("speed_mm_s", f"value {v} is {side} {bound}")
         object.__setattr__(self, "speed_mm_s", float(v))
 
+    @property
+    def default_speed_mm_s(self) -> float:
+        """``speed_mm_s`` as validation set it (the top of the range when not given)."""
+        return self.speed_range_mm_s[1] if self.speed_mm_s is None else float(self.speed_mm_s)
+
 
 @config_model
 class MissionParams:

@@ -153,7 +153,9 @@ def _known_keys(cls: Any, loc: list[Any]) -> list[str]:
     return sorted(
         f.validation_alias or n
         for n, f in fields.items()
-        if f.init is not False and not any(isinstance(m, SkipJsonSchema) for m in f.metadata)
+        if f.init is not False
+        # pydantic's stub declares SkipJsonSchema as an Annotated alias; at run time it is a class
+        and not any(isinstance(m, SkipJsonSchema) for m in f.metadata)  # type: ignore[misc]
     )
 
 

@@ -44,7 +44,7 @@ def _poses(
     rng: np.random.Generator, names: list[str], catalogue: ItemCatalogue, lying_prob: float
 ) -> dict[str, str]:
     draws = rng.random(len(names))
-    poses = {}
+    poses: dict[str, str] = {}
     for name, u in zip(names, draws, strict=True):
         allowed = catalogue.get(name).poses
         poses[name] = "lying" if ("lying" in allowed and u < lying_prob) else allowed[0]

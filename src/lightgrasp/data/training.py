@@ -461,7 +461,10 @@ def evaluate(ul: Any, weights: Path, data_yaml: Path, opts: TrainOptions) -> dic
         exist_ok=True,
         verbose=False,
     )
-    out = {"box_map50": float(metrics.box.map50), "box_map50_95": float(metrics.box.map)}
+    out: dict[str, float | int | None] = {
+        "box_map50": float(metrics.box.map50),
+        "box_map50_95": float(metrics.box.map),
+    }
     if getattr(metrics, "seg", None) is not None and opts.model != "det":
         out.update(
             {"mask_map50": float(metrics.seg.map50), "mask_map50_95": float(metrics.seg.map)}

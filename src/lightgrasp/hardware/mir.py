@@ -246,7 +246,12 @@ class MiRBase:
     def resume(self) -> None:
         self.client.set_state(STATE_READY)
 
-    def stop(self) -> bool:
+    def stop(self) -> None:
+        """``MobileBase.stop``: :meth:`try_stop`, whose answer only the caller that
+        needs it reads."""
+        self.try_stop()
+
+    def try_stop(self) -> bool:
         """Pause the robot and clear the mission queue, each retried up to
         ``STOP_RETRIES`` times (``poll_s`` apart); True when both went through."""
         done = {"pause": False, "clear": False}

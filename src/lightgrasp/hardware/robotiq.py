@@ -293,13 +293,13 @@ class RobotiqGripper:
         cal = self.cfg.calibration
         width = cal.stroke_mm if width_mm is None else float(width_mm)
         pos = pos_from_width_mm(width, cal)
-        spe = speed_byte(self.cfg.speed_mm_s, self.cfg.speed_range_mm_s)
+        spe = speed_byte(self.cfg.default_speed_mm_s, self.cfg.speed_range_mm_s)
         st = self._move(pos, spe, 0, f"open to {width:.1f} mm")
         return GripResult(st.obj == 2, width_mm_from_pos(st.pos, cal))
 
     def close(self, *, force_n: float, speed_mm_s: float | None = None) -> GripResult:
         force = force_byte(force_n, self.cfg.force_n)
-        speed = self.cfg.speed_mm_s if speed_mm_s is None else float(speed_mm_s)
+        speed = self.cfg.default_speed_mm_s if speed_mm_s is None else float(speed_mm_s)
         spe = speed_byte(speed, self.cfg.speed_range_mm_s)
         st = self._move(
             POS_FULL_CLOSE,
@@ -357,7 +357,7 @@ def calibrate(gripper: RobotiqGripper) -> Calibration:
     between the fingers, read POS. HardwareError when an object stopped the fingers or
     the two stops are too close to be a stroke."""
     gripper.activate()
-    spe = speed_byte(gripper.cfg.speed_mm_s, gripper.cfg.speed_range_mm_s)
+    spe = speed_byte(gripper.cfg.default_speed_mm_s, gripper.cfg.speed_range_mm_s)
     opened = gripper._move(0, spe, 0, "calibrate: open to the stop")
     closed = gripper._move(POS_FULL_CLOSE, spe, 0, "calibrate: close to the stop")
     if closed.obj == 2 or opened.obj == 1:

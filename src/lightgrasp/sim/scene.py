@@ -84,7 +84,7 @@ def _choose_poses(
     forced: Mapping[str, str],
 ) -> list[str]:
     draws = rng.random(len(specs))  # always drawn: the stream does not depend on level
-    poses = []
+    poses: list[str] = []
     for spec, u in zip(specs, draws, strict=True):
         if spec.name in forced:
             pose = forced[spec.name]
