@@ -290,55 +290,10 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
     data_yaml = resolve_data_yaml(opts.data, opts.model)
     _set_threads(opts.threads)
     last = opts.run_dir / "weights" / "last.pt"
-    saved = opts.ckpt_dir / f"{opts.name}_last.pt"
     t0 = time.perf_counter()
     trained = False
     if opts.train:
-        if opts.resume:
-            if not last.is_file() and saved.is_file():
-                restore_checkpoint(saved, last)  # a later session: the run folder is gone
-                csv = opts.ckpt_dir / f"{opts.name}_results.csv"
-                if csv.is_file() and not (opts.run_dir / "results.csv").is_file():
-                    _copy_atomic(csv, opts.run_dir / "results.csv")
-            if not last.is_file():
-                raise InputError(f"--resume: no checkpoint at {last} or {saved}")
-            done, planned = checkpoint_progress(last)
-            if done < planned:  # else finished: only export and evaluate again
-                model = ul.YOLO(str(last))
-                model.add_callback("on_model_save", _checkpoint_callback(opts))
-                model.train(resume=True, workers=opts.workers, device="cpu", plots=False)
-                trained = True
-        else:
-            if last.is_file() and not opts.fresh:
-                raise InputError(
-                    f"{opts.run_dir} already holds a run: pass --resume to continue it or "
-                    "--fresh to start again"
-                )
-            start = str(opts.weights) if opts.weights is not None else MODEL_YAMLS[opts.model]
-            model = ul.YOLO(start)
-            model.add_callback("on_model_save", _checkpoint_callback(opts))
-            model.train(
-                data=str(data_yaml),
-                imgsz=opts.imgsz,
-                epochs=opts.epochs,
-                batch=opts.batch,
-                workers=opts.workers,
-                device="cpu",
-                pretrained=_pretrained_arg(opts),
-                plots=False,
-                amp=False,
-                project=str(opts.project.resolve()),
-                name=opts.name,
-                exist_ok=True,
-                seed=opts.seed,
-                deterministic=True,
-                patience=opts.patience,
-                warmup_epochs=min(3.0, max(opts.epochs / 10, 0.5)),
-                close_mosaic=min(10, max(opts.epochs // 5, 1)),
-                verbose=True,
-                **opts.extra,
-            )
-            trained = True
+        trained = _resume_run(ul, opts, last) if opts.resume else _new_run(ul, opts, data_yaml)
     train_s = time.perf_counter() - t0
     best = opts.run_dir / "weights" / "best.pt"
     weights = best if best.is_file() else last
@@ -357,13 +312,74 @@ def train_model(opts: TrainOptions) -> dict[str, Any]:
     if opts.export:
         record.update(export_onnx(ul, weights, opts))
     if opts.evaluate:
-        record["test"] = evaluate(ul, weights, data_yaml, opts)
-        if opts.export and opts.model in ("seg", "seg-crops"):
-            record["runtime_mask_iou"] = runtime_mask_iou(Path(record["onnx"]), data_yaml, opts)
-        if opts.export and opts.model == "det":
-            record["runtime_boxes"] = runtime_boxes(Path(record["onnx"]), data_yaml, opts)
+        _evaluate_into(record, ul, weights, data_yaml, opts)
     write_model_card(opts, record, dataset_summary(data_yaml))
     return record
+
+
+def _resume_run(ul: Any, opts: TrainOptions, last: Path) -> bool:
+    """Continue the run from ``last`` (restored from the checkpoint folder when a later
+    session lost the run folder); True when it trained (False: it had finished)."""
+    saved = opts.ckpt_dir / f"{opts.name}_last.pt"
+    if not last.is_file() and saved.is_file():
+        restore_checkpoint(saved, last)  # a later session: the run folder is gone
+        csv = opts.ckpt_dir / f"{opts.name}_results.csv"
+        if csv.is_file() and not (opts.run_dir / "results.csv").is_file():
+            _copy_atomic(csv, opts.run_dir / "results.csv")
+    if not last.is_file():
+        raise InputError(f"--resume: no checkpoint at {last} or {saved}")
+    done, planned = checkpoint_progress(last)
+    if done >= planned:  # finished: only export and evaluate again
+        return False
+    model = ul.YOLO(str(last))
+    model.add_callback("on_model_save", _checkpoint_callback(opts))
+    model.train(resume=True, workers=opts.workers, device="cpu", plots=False)
+    return True
+
+
+def _new_run(ul: Any, opts: TrainOptions, data_yaml: Path) -> bool:
+    """Start a run from the architecture YAML (or ``opts.weights``); always True."""
+    if (opts.run_dir / "weights" / "last.pt").is_file() and not opts.fresh:
+        raise InputError(
+            f"{opts.run_dir} already holds a run: pass --resume to continue it or "
+            "--fresh to start again"
+        )
+    start = str(opts.weights) if opts.weights is not None else MODEL_YAMLS[opts.model]
+    model = ul.YOLO(start)
+    model.add_callback("on_model_save", _checkpoint_callback(opts))
+    model.train(
+        data=str(data_yaml),
+        imgsz=opts.imgsz,
+        epochs=opts.epochs,
+        batch=opts.batch,
+        workers=opts.workers,
+        device="cpu",
+        pretrained=_pretrained_arg(opts),
+        plots=False,
+        amp=False,
+        project=str(opts.project.resolve()),
+        name=opts.name,
+        exist_ok=True,
+        seed=opts.seed,
+        deterministic=True,
+        patience=opts.patience,
+        warmup_epochs=min(3.0, max(opts.epochs / 10, 0.5)),
+        close_mosaic=min(10, max(opts.epochs // 5, 1)),
+        verbose=True,
+        **opts.extra,
+    )
+    return True
+
+
+def _evaluate_into(
+    record: dict[str, Any], ul: Any, weights: Path, data_yaml: Path, opts: TrainOptions
+) -> None:
+    """The test split's mAPs and, for exported models, the onnxruntime measurements."""
+    record["test"] = evaluate(ul, weights, data_yaml, opts)
+    if opts.export and opts.model in ("seg", "seg-crops"):
+        record["runtime_mask_iou"] = runtime_mask_iou(Path(record["onnx"]), data_yaml, opts)
+    if opts.export and opts.model == "det":
+        record["runtime_boxes"] = runtime_boxes(Path(record["onnx"]), data_yaml, opts)
 
 
 def _pretrained_arg(opts: TrainOptions) -> str | bool:
@@ -516,9 +532,26 @@ def _names(data_yaml: Path) -> list[str]:
 def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[str, Any]) -> Path:
     """``<out>.md`` (for people) and ``<out>.json`` (for programs); paths in them are
     relative (:func:`~lightgrasp.io.portable_path`), never this machine's."""
-    from lightgrasp.io import atomic_write_text, portable_path
+    from lightgrasp.io import atomic_write_text
 
     names = _names(Path(record["data_yaml"]))
+    record = _card_record(opts, record, summary, names)
+    atomic_write_text(opts.stem.with_suffix(".json"), json.dumps(record, indent=2) + "\n")
+    lines = [
+        *_card_intro(opts, record),
+        *_card_table(opts, record, summary, names),
+        *_card_runtime_rows(record),
+        *_card_outro(opts, record),
+    ]
+    return atomic_write_text(opts.stem.with_suffix(".md"), "\n".join(lines))
+
+
+def _card_record(
+    opts: TrainOptions, record: dict[str, Any], summary: dict[str, Any], names: list[str]
+) -> dict[str, Any]:
+    """The training record with the classes, the dataset summary and portable paths."""
+    from lightgrasp.io import portable_path
+
     config = (summary or {}).get("config")
     record = dict(
         record,
@@ -535,14 +568,24 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
         if record.get(key):
             record[key] = portable_path(record[key])
     record["command"] = opts.command
-    atomic_write_text(opts.stem.with_suffix(".json"), json.dumps(record, indent=2) + "\n")
-    test = record.get("test", {})
-    frames = (summary or {}).get("frames", {})
+    return record
 
-    def metric(key: str) -> str:
-        v = test.get(key)
-        return "not measured" if v is None else f"{v:.3f}"
 
+def _card_origin(opts: TrainOptions, record: dict[str, Any]) -> str:
+    if record.get("started_from"):
+        return (
+            f"continued from the weights `{record['started_from']}` (a new run: its own "
+            "learning-rate schedule; no pretrained weights from elsewhere)"
+        )
+    return (
+        f"trained from the architecture YAML `{MODEL_YAMLS[opts.model]}` "
+        "(no pretrained weights)"
+        + (f", seeded from `{record['seeded_from']}`" if record.get("seeded_from") else "")
+    )
+
+
+def _card_intro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
+    """The title, the model's one-paragraph description and the table header."""
     kind = {
         "det": "detector over the item classes",
         "seg": "class-agnostic segmenter (one class, plays FastSAM's role)",
@@ -550,27 +593,32 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
         "seg-crops": "class-agnostic crop segmenter (one class, FastSAM's role in the "
         "two-stage-crop pipeline), trained on box-prompt crops",
     }[opts.model]
-    h, w = opts.onnx_shape
-    if record.get("started_from"):
-        origin = (
-            f"continued from the weights `{record['started_from']}` (a new run: its own "
-            "learning-rate schedule; no pretrained weights from elsewhere)"
-        )
-    else:
-        origin = (
-            f"trained from the architecture YAML `{MODEL_YAMLS[opts.model]}` "
-            "(no pretrained weights)"
-            + (f", seeded from `{record['seeded_from']}`" if record.get("seeded_from") else "")
-        )
-    lines = [
+    return [
         f"# {opts.stem.name}",
         "",
-        f"YOLO11n {kind}, {origin}, on frames rendered by `lightgrasp dataset` "
-        "(docs/dataset.md). Ultralytics is AGPL-3.0 and says trained weights are too."
+        f"YOLO11n {kind}, {_card_origin(opts, record)}, on frames rendered by "
+        "`lightgrasp dataset` (docs/dataset.md). Ultralytics is AGPL-3.0 and says trained "
+        "weights are too."
         + (f" Training run: `{opts.name}`." if opts.name != opts.stem.name else ""),
         "",
         "| | |",
         "|---|---|",
+    ]
+
+
+def _card_table(
+    opts: TrainOptions, record: dict[str, Any], summary: dict[str, Any], names: list[str]
+) -> list[str]:
+    """The table rows from the file down to the test mAPs."""
+    h, w = opts.onnx_shape
+    frames = (summary or {}).get("frames", {})
+    test = record.get("test", {})
+
+    def metric(key: str) -> str:
+        v = test.get(key)
+        return "not measured" if v is None else f"{v:.3f}"
+
+    lines = [
         f"| file | `{Path(record.get('onnx', opts.stem.with_suffix('.onnx'))).name}`"
         + (
             f" ({record['onnx_bytes'] / 1e6:.1f} MB, sha256 `{record['onnx_sha256'][:16]}...`)"
@@ -605,6 +653,12 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
             f"| test mAP50 (mask) | {metric('mask_map50')} |",
             f"| test mAP50-95 (mask) | {metric('mask_map50_95')} |",
         ]
+    return lines
+
+
+def _card_runtime_rows(record: dict[str, Any]) -> list[str]:
+    """The onnxruntime measurements: box mAP per scale and the mask IoU."""
+    lines = []
     boxes = record.get("runtime_boxes") or {}
     for key, what in (
         ("native", "one pass at the input size"),
@@ -624,7 +678,12 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
             f"p10 {runtime['iou_p10']:.3f}, {runtime['at_least_0.9']:.0%} of "
             f"{runtime['items']} items >= 0.9 |"
         )
-    lines += [
+    return lines
+
+
+def _card_outro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
+    """The training time row, the command that reproduces the model and the metric note."""
+    return [
         f"| training time | {record.get('train_time_s') or '?'} s "
         f"(CPU, {opts.threads} torch thread(s)) |",
         "",
@@ -638,4 +697,3 @@ def write_model_card(opts: TrainOptions, record: dict[str, Any], summary: dict[s
         "(frame seeds disjoint from train and val).",
         "",
     ]
-    return atomic_write_text(opts.stem.with_suffix(".md"), "\n".join(lines))

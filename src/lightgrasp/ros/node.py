@@ -63,8 +63,6 @@ def make_node(
     from std_msgs.msg import String
     from std_srvs.srv import Trigger
 
-    from lightgrasp.task.real import result_summary
-
     class GraspNode(Node):  # type: ignore[misc]
         def __init__(self) -> None:
             super().__init__(name)
@@ -76,57 +74,89 @@ def make_node(
             self.create_service(Trigger, "~/pick", self._on_pick, callback_group=group)
             for srv, fn in (("enable", enable), ("stop", stop), ("reset", reset)):
                 if fn is not None:
-                    self.create_service(Trigger, f"~/{srv}", self._action(srv, fn),
+                    self.create_service(Trigger, f"~/{srv}", _action_service(self, srv, fn),
                                         callback_group=group)  # fmt: skip
 
         def publish_status(self, event: str, **fields: Any) -> None:
             self.status_pub.publish(String(data=status_json(event=event, **fields)))
 
-        def _action(self, what: str, fn: Callable[[], None]) -> Callable[[Any, Any], Any]:
-            def serve(request: Any, response: Any) -> Any:
-                try:
-                    fn()
-                    response.success, response.message = True, what
-                except Exception as exc:  # noqa: BLE001 - answered, never raised into rclpy
-                    response.success, response.message = False, f"{what} failed: {exc}"
-                self.publish_status(what, success=bool(response.success))
-                return response
-
-            return serve
-
         def _on_pick(self, request: Any, response: Any) -> Any:
-            wanted = str(self.get_parameter("item").value or "")
-            if not wanted:
-                response.success, response.message = False, "set the 'item' parameter first"
-                return response
-            if not armed():
-                response.success = False
-                response.message = "the robot is not enabled: call ~/enable first"
-                return response
-            res = pick(wanted)
-            if res.grasp is not None:
-                msg = PoseStamped()
-                msg.header.frame_id = FRAME_ID
-                msg.header.stamp = self.get_clock().now().to_msg()
-                f = pose_fields(res.grasp.tcp2base)
-                p, q = msg.pose.position, msg.pose.orientation
-                p.x, p.y, p.z = f["position"]
-                q.x, q.y, q.z, q.w = f["orientation"]
-                self.pose_pub.publish(msg)
-            img = annotate(res)
-            if img is not None:
-                im = Image()
-                im.header.frame_id = "camera"
-                im.header.stamp = self.get_clock().now().to_msg()
-                for k, v in image_fields(img).items():
-                    setattr(im, k, v)
-                self.image_pub.publish(im)
-            summary = result_summary(res)
-            response.success = res.outcome.value == "delivered"
-            response.message = json.dumps(summary, default=str)
-            return response
+            return _serve_pick(self, response, pick, annotate, armed)
 
     return GraspNode()
+
+
+def _action_service(node: Any, what: str, fn: Callable[[], None]) -> Callable[[Any, Any], Any]:
+    """A Trigger callback that runs ``fn``, answers its success and reports it on
+    ``~/status``; an exception is answered, never raised into rclpy."""
+
+    def serve(request: Any, response: Any) -> Any:
+        try:
+            fn()
+            response.success, response.message = True, what
+        except Exception as exc:  # noqa: BLE001 - answered, never raised into rclpy
+            response.success, response.message = False, f"{what} failed: {exc}"
+        node.publish_status(what, success=bool(response.success))
+        return response
+
+    return serve
+
+
+def _serve_pick(
+    node: Any,
+    response: Any,
+    pick: Callable[[str], Any],
+    annotate: Callable[[Any], Any],
+    armed: Callable[[], bool],
+) -> Any:
+    """``~/pick``: one pick of the ``item`` parameter, its grasp pose and annotated image
+    published, the result as the answer's JSON message."""
+    from lightgrasp.task.real import result_summary
+
+    wanted = str(node.get_parameter("item").value or "")
+    if not wanted:
+        response.success, response.message = False, "set the 'item' parameter first"
+        return response
+    if not armed():
+        response.success = False
+        response.message = "the robot is not enabled: call ~/enable first"
+        return response
+    res = pick(wanted)
+    if res.grasp is not None:
+        node.pose_pub.publish(_pose_message(node, res.grasp.tcp2base))
+    img = annotate(res)
+    if img is not None:
+        node.image_pub.publish(_image_message(node, img))
+    summary = result_summary(res)
+    response.success = res.outcome.value == "delivered"
+    response.message = json.dumps(summary, default=str)
+    return response
+
+
+def _pose_message(node: Any, tcp2base: Any) -> Any:
+    """``PoseStamped`` of the TCP grasp pose in the UR base frame, stamped now."""
+    from geometry_msgs.msg import PoseStamped
+
+    msg = PoseStamped()
+    msg.header.frame_id = FRAME_ID
+    msg.header.stamp = node.get_clock().now().to_msg()
+    f = pose_fields(tcp2base)
+    p, q = msg.pose.position, msg.pose.orientation
+    p.x, p.y, p.z = f["position"]
+    q.x, q.y, q.z, q.w = f["orientation"]
+    return msg
+
+
+def _image_message(node: Any, img: Any) -> Any:
+    """``Image`` (rgb8, frame "camera") of the annotated view, stamped now."""
+    from sensor_msgs.msg import Image
+
+    im = Image()
+    im.header.frame_id = "camera"
+    im.header.stamp = node.get_clock().now().to_msg()
+    for k, v in image_fields(img).items():
+        setattr(im, k, v)
+    return im
 
 
 def main(argv: list[str] | None = None) -> int:
