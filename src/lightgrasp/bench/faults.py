@@ -342,8 +342,6 @@ def run_fault(
 ) -> FaultResult:
     """One fault on one fresh world: arm it, attempt the first item, check the outcome,
     then (after a halting outcome) ask for the next item and check nothing moves."""
-    import traceback
-
     from lightgrasp.bench.simtask import build_sim_task
     from lightgrasp.sim import make_scene
     from lightgrasp.task import write_jsonl
@@ -354,30 +352,10 @@ def run_fault(
         world, task, gated, log = sim.world, sim.task, sim.gated, sim.log
         log.add("fault", name=spec.name, expected=spec.expected, item=item)
         spec.setup(world, task, item)
-        observed, reason, error = "exception", "", ""
-        states: tuple[str, ...] = ()
-        try:
-            res = task.run_item(item)
-            observed, reason, states = res.outcome.value, res.reason, tuple(res.states)
-            if observed == "delivered" and not world.delivered(item):
-                observed, reason = "misplaced", "task reported delivery; the world disagrees"
-            if spec.name == "camera_left" and res.camera_side != "right":
-                observed, reason = "wrong_camera", f"used the {res.camera_side} sensor"
-        except Exception as exc:  # noqa: BLE001 - counted and reported, never hidden
-            error = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+        observed, reason, error, states = _attempt_first(spec, world, task, item)
         moved = False
         if task.halted is not None and len(scene.items) > 1:
-            n_cmd, q0 = len(gated.commands), world.arm.joint_positions().copy()
-            b0 = world.base.pose()
-            task.run_item(scene.items[1].name)
-            world.step_seconds(0.5)
-            b1 = world.base.pose()
-            moved = (
-                any(c["verdict"] == "accepted" for c in gated.commands[n_cmd:])
-                # a few mrad of settling after a protective stop is compliance, not motion
-                or not np.allclose(world.arm.joint_positions(), q0, atol=1e-2)
-                or abs(b1.x - b0.x) + abs(b1.y - b0.y) > 5e-3
-            )
+            moved = _moves_after_halt(world, task, gated, scene.items[1].name)
         if log_path is not None:
             write_jsonl(log_path, log.events)
         accepted = sum(c["verdict"] == "accepted" for c in gated.commands)
@@ -398,6 +376,43 @@ def run_fault(
             exception=error,
             states=states,
         )
+
+
+def _attempt_first(
+    spec: FaultSpec, world: Any, task: Any, item: str
+) -> tuple[str, str, str, tuple[str, ...]]:
+    """(observed outcome, reason, exception text, states) of the faulted attempt, judged
+    by the world as well as by the task; an exception is caught and reported."""
+    import traceback
+
+    observed, reason, error = "exception", "", ""
+    states: tuple[str, ...] = ()
+    try:
+        res = task.run_item(item)
+        observed, reason, states = res.outcome.value, res.reason, tuple(res.states)
+        if observed == "delivered" and not world.delivered(item):
+            observed, reason = "misplaced", "task reported delivery; the world disagrees"
+        if spec.name == "camera_left" and res.camera_side != "right":
+            observed, reason = "wrong_camera", f"used the {res.camera_side} sensor"
+    except Exception as exc:  # noqa: BLE001 - counted and reported, never hidden
+        error = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+    return observed, reason, error, states
+
+
+def _moves_after_halt(world: Any, task: Any, gated: Any, next_item: str) -> bool:
+    """Ask the halted task for ``next_item``: True when a command got through or the arm
+    or the base moved."""
+    n_cmd, q0 = len(gated.commands), world.arm.joint_positions().copy()
+    b0 = world.base.pose()
+    task.run_item(next_item)
+    world.step_seconds(0.5)
+    b1 = world.base.pose()
+    return bool(
+        any(c["verdict"] == "accepted" for c in gated.commands[n_cmd:])
+        # a few mrad of settling after a protective stop is compliance, not motion
+        or not np.allclose(world.arm.joint_positions(), q0, atol=1e-2)
+        or abs(b1.x - b0.x) + abs(b1.y - b0.y) > 5e-3
+    )
 
 
 def fault_report_md(results: list[FaultResult]) -> str:

@@ -138,8 +138,7 @@ def run_benchmark(
     argv: list[str] | None = None,
 ) -> dict[str, Any]:
     """Run the benchmark; returns the summary dict written to ``results.json``."""
-    from lightgrasp.bench.hardware import PowerMeter, hardware_report, resolve_power
-    from lightgrasp.sim import make_scene
+    from lightgrasp.bench.hardware import PowerMeter, resolve_power
 
     if opts.save_frames not in SAVE_FRAMES:
         raise InputError(
@@ -160,28 +159,9 @@ def run_benchmark(
     out = opts.out_dir
     out.mkdir(parents=True, exist_ok=True)
     (out / "logs").mkdir(exist_ok=True)
-    meta = BenchMeta(
-        command=shlex.join(["lightgrasp", *(argv if argv is not None else sys.argv[1:])]),
-        perception=opts.perception,
-        seed=opts.seed,
-        levels=opts.levels,
-        trials=opts.trials,
-        started=now_iso(),
-        hardware=hardware_report(),
-        power_watts=opts.power_watts,
-        extra={**model_facts(perceiver), "executor": opts.executor.describe()},
-    )
+    meta = _bench_meta(opts, perceiver, argv)
     masses = {item.name: item.mass_kg * 1000.0 for item in catalogue.items}
-    orders = {
-        (lv, t): [
-            p.name
-            for p in make_scene(
-                lv, trial_seed(opts.seed, lv, t), catalogue, world_cfg, items=opts.items
-            ).items
-        ]
-        for lv in opts.levels
-        for t in range(1, opts.trials + 1)
-    }
+    orders = _item_orders(opts, catalogue, world_cfg)
     plan = list(orders)
     done = finished_trials(_resumed(opts, out), orders)
     jobs = [
@@ -202,3 +182,38 @@ def run_benchmark(
     paths = write_results(out, ordered_records(plan, done), meta, item_masses_g=masses, plots=True)
     data = json.loads(Path(paths["json"]).read_text())
     return data
+
+
+def _bench_meta(opts: BenchOptions, perceiver: Any, argv: list[str] | None) -> BenchMeta:
+    """The run's facts as they are known before the first trial."""
+    from lightgrasp.bench.hardware import hardware_report
+
+    return BenchMeta(
+        command=shlex.join(["lightgrasp", *(argv if argv is not None else sys.argv[1:])]),
+        perception=opts.perception,
+        seed=opts.seed,
+        levels=opts.levels,
+        trials=opts.trials,
+        started=now_iso(),
+        hardware=hardware_report(),
+        power_watts=opts.power_watts,
+        extra={**model_facts(perceiver), "executor": opts.executor.describe()},
+    )
+
+
+def _item_orders(
+    opts: BenchOptions, catalogue: Any, world_cfg: Any
+) -> dict[tuple[int, int], list[str]]:
+    """(level, trial) -> the names of its scene's items, in the order the task picks them."""
+    from lightgrasp.sim import make_scene
+
+    return {
+        (lv, t): [
+            p.name
+            for p in make_scene(
+                lv, trial_seed(opts.seed, lv, t), catalogue, world_cfg, items=opts.items
+            ).items
+        ]
+        for lv in opts.levels
+        for t in range(1, opts.trials + 1)
+    }

@@ -220,7 +220,6 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     from lightgrasp.bench.hardware import hardware_report
     from lightgrasp.config import load_robot_config
     from lightgrasp.config.task import load_task_config
-    from lightgrasp.geometry import CameraIntrinsics
     from lightgrasp.perception.pipeline import PerceptionPipeline
     from lightgrasp.perception.settings import pipeline_config
 
@@ -232,19 +231,53 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         threads=args.threads,
     )  # fmt: skip
     pipe = PerceptionPipeline.from_config(cfg)
-    data = load_frames(args.seed, args.cache)
+    frames = _frames_from(load_frames(args.seed, args.cache))
+    per, totals, non_net, counts = _time_frames(pipe, frames, robot, args.warmup, args.frames)
+    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    stages = {k: _stats(v) for k, v in per.items() if any(v)}
+    total, rest = _stats(totals), _stats(non_net)
+    return {
+        "pipeline": args.pipeline,
+        "frames": args.frames,
+        "distinct_frames": len(frames),
+        "image_size": [int(frames[0]["rgb"].shape[1]), int(frames[0]["rgb"].shape[0])],
+        "threads": args.threads,
+        "onnxruntime": metadata.version("onnxruntime"),
+        "models": _model_facts(pipe),
+        "stages": stages,
+        "total": total,
+        "non_network": rest,
+        "peak_rss_mb": round(rss_mb, 1),
+        "counts": counts,
+        "targets": _targets(total, rest, rss_mb),
+        "machine": hardware_report(),
+    }
+
+
+def _frames_from(data: dict[str, Any]) -> list[dict[str, Any]]:
+    """The cached arrays as one dict per frame, with its intrinsics as a value."""
+    from lightgrasp.geometry import CameraIntrinsics
+
     frames = []
     for i in range(len(data["item"])):
         fx, fy, cx, cy, w, h = data["K"][i]
         K = CameraIntrinsics(fx=fx, fy=fy, cx=cx, cy=cy, width=int(w), height=int(h))
         keys = ("rgb", "depth", "cam2base", "gt", "gt_target")
         frames.append({k: data[k][i] for k in keys} | {"K": K, "item": str(data["item"][i])})
+    return frames
+
+
+def _time_frames(
+    pipe: Any, frames: list[dict[str, Any]], robot: Any, warmup: int, runs: int
+) -> tuple[dict[str, list[float]], list[float], list[float], dict[str, int]]:
+    """Per-stage times, totals, non-network totals and use counts over ``runs`` frames
+    after ``warmup`` untimed ones (the frames cycle)."""
     per: dict[str, list[float]] = {}
     totals, non_net = [], []
     counts = {"detected": 0, "model_mask": 0, "grasp": 0}
-    for n in range(args.warmup + args.frames):
+    for n in range(warmup + runs):
         t, used = _time_frame(pipe, frames[n % len(frames)], robot)
-        if n < args.warmup:
+        if n < warmup:
             continue
         for k in STAGES:
             per.setdefault(k, []).append(t.get(k, 0.0))
@@ -252,9 +285,11 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         non_net.append(sum(v for k, v in t.items() if k not in NETWORK))
         for k in counts:
             counts[k] += int(bool(used.get(k)))
-    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    stages = {k: _stats(v) for k, v in per.items() if any(v)}
-    total, rest = _stats(totals), _stats(non_net)
+    return per, totals, non_net, counts
+
+
+def _model_facts(pipe: Any) -> dict[str, Any]:
+    """File, size, input size and class count of each network the pipeline holds."""
     models = {}
     for role in ("detector", "segmenter", "one_stage"):
         m = getattr(pipe, role)
@@ -266,28 +301,18 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
                 "input_hw": list(m.input_size),
                 "classes": len(m.class_names),
             }
+    return models
+
+
+def _targets(total: dict[str, Any], rest: dict[str, Any], rss_mb: float) -> dict[str, Any]:
+    """Each target with whether this run met it."""
     return {
-        "pipeline": args.pipeline,
-        "frames": args.frames,
-        "distinct_frames": len(frames),
-        "image_size": [int(frames[0]["rgb"].shape[1]), int(frames[0]["rgb"].shape[0])],
-        "threads": args.threads,
-        "onnxruntime": metadata.version("onnxruntime"),
-        "models": models,
-        "stages": stages,
-        "total": total,
-        "non_network": rest,
-        "peak_rss_mb": round(rss_mb, 1),
-        "counts": counts,
-        "targets": {
-            "total_median_ms": [TARGETS_MS["total"], total["median_ms"] < TARGETS_MS["total"]],
-            "non_network_median_ms": [
-                TARGETS_MS["non_network"],
-                rest["median_ms"] < TARGETS_MS["non_network"],
-            ],
-            "peak_rss_mb": [TARGET_RSS_MB, rss_mb < TARGET_RSS_MB],
-        },
-        "machine": hardware_report(),
+        "total_median_ms": [TARGETS_MS["total"], total["median_ms"] < TARGETS_MS["total"]],
+        "non_network_median_ms": [
+            TARGETS_MS["non_network"],
+            rest["median_ms"] < TARGETS_MS["non_network"],
+        ],
+        "peak_rss_mb": [TARGET_RSS_MB, rss_mb < TARGET_RSS_MB],
     }
 
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,7 +37,7 @@ from lightgrasp.config.world import WorldConfig
 from lightgrasp.data.compose import Composition, compose_frame
 from lightgrasp.data.config import DatasetConfig, ViewJitter
 from lightgrasp.data.labels import ObjectLabel, keep_label, mask_box, mask_polygon
-from lightgrasp.data.randomize import AppearanceState, sensor_noise
+from lightgrasp.data.randomize import AppearanceDraw, AppearanceState, SensorDraw, sensor_noise
 from lightgrasp.data.seeds import frame_seed
 from lightgrasp.errors import LightgraspError
 
@@ -202,27 +203,9 @@ class FrameRenderer:
             "row_level": comp.level,
             "row": [[p.name, p.pose] for p in comp.row],
             "lower": [[p.name, p.pose] for p in comp.lower],
-            "labels": [
-                {
-                    "name": lb.name,
-                    "class": lb.class_id,
-                    "pixels": lb.pixels,
-                    "visible_fraction": round(lb.visible_fraction, 4),
-                }
-                for lb in labels
-            ],
+            "labels": _labels_meta(labels),
             "skipped": skipped,
-            "appearance": {
-                "light_diffuse": list(look.light_diffuse),
-                "headlight": look.headlight,
-                "scene_tint": [round(v, 4) for v in look.scene_tint],
-                "shadows": look.shadows,
-            },
-            "sensor": {
-                "brightness": round(sensor.brightness, 4),
-                "noise_sigma": round(sensor.noise_sigma, 4),
-                "blur_sigma": round(sensor.blur_sigma, 4),
-            },
+            **_look_meta(look, sensor),
             "size": list(self.out_size),
         }
         return FrameSample(split, index, seed, noisy, instances, labels, meta, depth_out)
@@ -407,3 +390,33 @@ class FrameRenderer:
         if depth is not None:
             depth = cv2.resize(depth, size, interpolation=cv2.INTER_NEAREST)
         return rgb, instances, depth
+
+
+def _labels_meta(labels: Sequence[ObjectLabel]) -> list[dict[str, Any]]:
+    """Each kept label's name, class, pixel count and visible fraction."""
+    return [
+        {
+            "name": lb.name,
+            "class": lb.class_id,
+            "pixels": lb.pixels,
+            "visible_fraction": round(lb.visible_fraction, 4),
+        }
+        for lb in labels
+    ]
+
+
+def _look_meta(look: AppearanceDraw, sensor: SensorDraw) -> dict[str, Any]:
+    """The frame's drawn appearance and sensor effects, rounded for the metadata."""
+    return {
+        "appearance": {
+            "light_diffuse": list(look.light_diffuse),
+            "headlight": look.headlight,
+            "scene_tint": [round(v, 4) for v in look.scene_tint],
+            "shadows": look.shadows,
+        },
+        "sensor": {
+            "brightness": round(sensor.brightness, 4),
+            "noise_sigma": round(sensor.noise_sigma, 4),
+            "blur_sigma": round(sensor.blur_sigma, 4),
+        },
+    }
