@@ -63,6 +63,12 @@ def register(subparsers: Any) -> None:
     add_executor_args(p, workers=False)
     p.set_defaults(func=run)
     sub = p.add_subparsers(dest="dataset_command", metavar="SUBCOMMAND")
+    _register_merge(sub)
+    _register_crops(sub)
+
+
+def _register_merge(sub: Any) -> None:
+    """``dataset merge DIR SRC...``."""
     m = sub.add_parser(
         "merge",
         help="copy the frames of other dataset folders (shards) into one",
@@ -74,6 +80,10 @@ def register(subparsers: Any) -> None:
     m.add_argument("sources", nargs="+", help="dataset folders to copy from")
     m.add_argument("--items-config", dest="merge_items_config", default=None)
     m.set_defaults(func=run_merge)
+
+
+def _register_crops(sub: Any) -> None:
+    """``dataset crops DIR``."""
     c = sub.add_parser(
         "crops",
         help="cut box-prompt crops (the seg-crops label set) out of a rendered dataset",

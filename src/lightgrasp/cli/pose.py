@@ -295,7 +295,7 @@ def _posture_and_grasp(
     Returns the grasp (None when none fits) and the exit code (1 for no grasp).
     """
     from lightgrasp.config import load_robot_config
-    from lightgrasp.perception import classify_posture, plan_grasp
+    from lightgrasp.perception import plan_grasp
 
     obstacles = read_mask(args.obstacles, "obstacles") if args.obstacles else None
     if obstacles is not None and obstacles.shape != mask.shape:
@@ -305,16 +305,7 @@ def _posture_and_grasp(
     posture = None if args.posture == "auto" else args.posture
     try:
         if posture is None:
-            pr = classify_posture(
-                mask,
-                depth,
-                intr,
-                cam2base,
-                method=args.posture_method,
-                pose2d=pose,
-                min_depth=lo,
-                max_depth=hi,
-            )
+            pr = _classify(args, mask, depth, intr, cam2base, pose, (lo, hi))
             posture = pr.posture
             result["posture"] = {
                 "posture": pr.posture,
@@ -343,3 +334,27 @@ def _posture_and_grasp(
         raise DepthError(f"{exc} (depth file {args.depth})") from exc
     result["grasp"] = grasp_dict(grasp)
     return grasp, 0
+
+
+def _classify(
+    args: argparse.Namespace,
+    mask: np.ndarray,
+    depth: np.ndarray,
+    intr: Any,
+    cam2base: np.ndarray,
+    pose: Any,
+    depth_range: tuple[float, float],
+) -> Any:
+    """The posture classifier's result for the mask, with the method asked for."""
+    from lightgrasp.perception import classify_posture
+
+    return classify_posture(
+        mask,
+        depth,
+        intr,
+        cam2base,
+        method=args.posture_method,
+        pose2d=pose,
+        min_depth=depth_range[0],
+        max_depth=depth_range[1],
+    )

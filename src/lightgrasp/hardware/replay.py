@@ -221,13 +221,32 @@ def save_replay_frame(
 ) -> Path:
     """Write ``frame`` as replay files ``stem.json``, ``stem_rgb.png``, ``stem_depth.npy``
     (and ``stem_labels.png`` with ``labels``); returns the JSON path."""
+    if not stem or "/" in stem or stem.startswith("."):
+        raise InputError(f"replay stem must be a plain file name, got {stem!r}")
+    out = Path(folder)
+    _write_frame_images(out, stem, frame)
+    meta = _frame_meta(stem, frame)
+    if labels is not None:
+        _write_labels(out, stem, labels, frame.depth.shape)
+        meta["labels"] = f"{stem}_labels.png"
+        meta["names"] = {str(a): b for a, b in sorted((names or {}).items())}
+    if q is not None:
+        meta["q"] = [round(float(v), 9) for v in np.asarray(q, float)]
+    if base_pose is not None:
+        meta["base_pose"] = {"x": base_pose.x, "y": base_pose.y, "yaw": base_pose.yaw}
+    if item is not None:
+        meta["item"] = item
+    if note:
+        meta["note"] = note
+    return atomic_write_text(out / f"{stem}.json", json.dumps(meta, indent=1) + "\n")
+
+
+def _write_frame_images(out: Path, stem: str, frame: Frame) -> None:
+    """``stem_rgb.png`` (BGR on disk, as OpenCV writes) and ``stem_depth.npy`` (float32)."""
     import io
 
     import cv2
 
-    if not stem or "/" in stem or stem.startswith("."):
-        raise InputError(f"replay stem must be a plain file name, got {stem!r}")
-    out = Path(folder)
     ok, png = cv2.imencode(".png", np.ascontiguousarray(frame.rgb[:, :, ::-1]))
     if not ok:
         raise InputError("cannot encode the RGB image as PNG")
@@ -235,8 +254,12 @@ def save_replay_frame(
     buf = io.BytesIO()
     np.save(buf, frame.depth.astype(np.float32), allow_pickle=False)
     atomic_write_bytes(out / f"{stem}_depth.npy", buf.getvalue())
+
+
+def _frame_meta(stem: str, frame: Frame) -> dict[str, Any]:
+    """The replay JSON's frame part: side, time, intrinsics, camera mount, file names."""
     k = frame.intrinsics
-    meta: dict[str, Any] = {
+    return {
         "format": FORMAT,
         "side": frame.side,
         "timestamp_s": round(float(frame.timestamp_s), 6),
@@ -253,22 +276,16 @@ def save_replay_frame(
         "rgb": f"{stem}_rgb.png",
         "depth": f"{stem}_depth.npy",
     }
-    if labels is not None:
-        lab = np.asarray(labels)
-        if lab.shape != frame.depth.shape or lab.min() < 0 or lab.max() > 255:
-            raise InputError("labels must be (H, W) instance ids in 0..255")
-        ok, lpng = cv2.imencode(".png", lab.astype(np.uint8))
-        if not ok:
-            raise InputError("cannot encode the labels as PNG")
-        atomic_write_bytes(out / f"{stem}_labels.png", lpng.tobytes())
-        meta["labels"] = f"{stem}_labels.png"
-        meta["names"] = {str(a): b for a, b in sorted((names or {}).items())}
-    if q is not None:
-        meta["q"] = [round(float(v), 9) for v in np.asarray(q, float)]
-    if base_pose is not None:
-        meta["base_pose"] = {"x": base_pose.x, "y": base_pose.y, "yaw": base_pose.yaw}
-    if item is not None:
-        meta["item"] = item
-    if note:
-        meta["note"] = note
-    return atomic_write_text(out / f"{stem}.json", json.dumps(meta, indent=1) + "\n")
+
+
+def _write_labels(out: Path, stem: str, labels: np.ndarray, shape: tuple[int, ...]) -> None:
+    """``stem_labels.png``: the (H, W) instance ids, checked against the depth's shape."""
+    import cv2
+
+    lab = np.asarray(labels)
+    if lab.shape != shape or lab.min() < 0 or lab.max() > 255:
+        raise InputError("labels must be (H, W) instance ids in 0..255")
+    ok, lpng = cv2.imencode(".png", lab.astype(np.uint8))
+    if not ok:
+        raise InputError("cannot encode the labels as PNG")
+    atomic_write_bytes(out / f"{stem}_labels.png", lpng.tobytes())

@@ -285,7 +285,6 @@ def build_run(
     from lightgrasp.config.task import load_task_config
     from lightgrasp.config.world import load_world_config
     from lightgrasp.hardware.dryrun import CommandPrinter
-    from lightgrasp.hardware.factory import build_devices, build_dry_run
     from lightgrasp.kinematics import arm_from_config
     from lightgrasp.task.build import build_task
     from lightgrasp.task.site import site_from_world
@@ -297,28 +296,9 @@ def build_run(
     catalogue = load_item_catalogue(hw.items_config)
     model = arm_from_config(robot_cfg.arm)
     printer = CommandPrinter(stream)
-    if dry_run:
-        folder = replay if replay is not None else hw.dry_run_replay
-        if not folder:
-            raise InputError("--dry-run needs a replay folder (--replay or dry_run.replay_folder)")
-        devices = build_dry_run(
-            hw,
-            robot_cfg,
-            model,
-            printer=printer,
-            q0=site.observe_q_array,
-            start=site.start,
-            replay_folder=folder,
-        )
-    else:
-        if replay is not None or hw.camera.type == "replay":
-            raise InputError(
-                "a replay camera with the real devices would move the robot on recorded "
-                "images: use --dry-run (or a live camera)"
-            )
-        devices = build_devices(hw, robot_cfg, model, start=site.start, printer=printer)
-        if camera is not None:
-            devices.camera = camera
+    devices = _run_devices(
+        hw, robot_cfg, model, site, printer, dry_run=dry_run, replay=replay, camera=camera
+    )
     log = EchoLog(printer)
     task = build_task(
         devices,
@@ -330,6 +310,45 @@ def build_run(
         item_masses_kg=catalogue.masses_kg(),
     )
     return RealRun(task, devices, log, printer, site, robot_cfg, catalogue, hw=hw, armed=dry_run)
+
+
+def _run_devices(
+    hw: Any,
+    robot_cfg: Any,
+    model: Any,
+    site: Any,
+    printer: Any,
+    *,
+    dry_run: bool,
+    replay: str | Path | None,
+    camera: Any,
+) -> Any:
+    """The dry-run devices over a replay folder, or the real ones (with ``camera`` in
+    place of the configured one when given)."""
+    from lightgrasp.hardware.factory import build_devices, build_dry_run
+
+    if dry_run:
+        folder = replay if replay is not None else hw.dry_run_replay
+        if not folder:
+            raise InputError("--dry-run needs a replay folder (--replay or dry_run.replay_folder)")
+        return build_dry_run(
+            hw,
+            robot_cfg,
+            model,
+            printer=printer,
+            q0=site.observe_q_array,
+            start=site.start,
+            replay_folder=folder,
+        )
+    if replay is not None or hw.camera.type == "replay":
+        raise InputError(
+            "a replay camera with the real devices would move the robot on recorded "
+            "images: use --dry-run (or a live camera)"
+        )
+    devices = build_devices(hw, robot_cfg, model, start=site.start, printer=printer)
+    if camera is not None:
+        devices.camera = camera
+    return devices
 
 
 def prepare(run: RealRun) -> None:

@@ -177,8 +177,18 @@ def box_obstacles(
     if len(xyxy) < 2:
         return out
     boxes = np.delete(xyxy, target, axis=0)
-    t = xyxy[target]
     seg = np.zeros((0, 4)) if segment_boxes is None else np.asarray(segment_boxes, float)
+    keep = _unexplained_near(boxes, xyxy[target], seg, same_object_iou, reach)
+    for b in boxes[keep]:
+        _mark_box(out, box_pixels(b, shape), depth, depth_extent_m)
+    return out
+
+
+def _unexplained_near(
+    boxes: np.ndarray, t: np.ndarray, seg: np.ndarray, same_object_iou: float, reach: float
+) -> np.ndarray:
+    """(N,) bool: the boxes that are neither the target ``t`` (IoU, or inside it), nor
+    covered by a segment box, nor farther than ``reach`` x the target's larger side."""
     # one IoU call: column 0 the target, the rest the segments
     iou = box_iou(boxes, np.vstack([t[None], seg.reshape(-1, 4)]))
     inside = box_intersection(boxes, t)[:, 0] / np.maximum(box_area(boxes), 1e-9)
@@ -190,24 +200,34 @@ def box_obstacles(
         | (boxes[:, 3] < t[1] - r)
     )
     covered = (iou[:, 1:] > same_object_iou).any(axis=1)  # a segment: already an obstacle
-    keep = ~((iou[:, 0] > same_object_iou) | (inside > 0.9) | far | covered)
-    for b in boxes[keep]:
-        x1, y1, x2, y2 = box_pixels(b, shape)
-        if x2 <= x1 or y2 <= y1:
-            continue
-        # every other pixel in each direction: a box is a coarse stand-in for the
-        # object, and a quarter of its points keeps the planner's checks cheap
-        if depth is None:
-            out[y1:y2:2, x1:x2:2] = True
-            continue
-        z = depth[y1:y2:2, x1:x2:2]
-        with np.errstate(invalid="ignore"):
-            ok = np.isfinite(z) & (z > 0)
-        vals = z[ok][:: max(1, int(ok.sum()) // 2000)]  # the 5th percentile of <= ~4000
-        if not vals.size:
-            continue
-        k = int(0.05 * (vals.size - 1))
-        near = float(np.partition(vals, k)[k])
-        with np.errstate(invalid="ignore"):
-            out[y1:y2:2, x1:x2:2] |= ok & (z <= near + depth_extent_m)
-    return out
+    keep: np.ndarray = ~((iou[:, 0] > same_object_iou) | (inside > 0.9) | far | covered)
+    return keep
+
+
+def _mark_box(
+    out: np.ndarray,
+    pixels: tuple[int, int, int, int],
+    depth: np.ndarray | None,
+    extent_m: float,
+) -> None:
+    """Set every other pixel of the box ``pixels`` (x1, y1, x2, y2) in ``out`` (in place);
+    with ``depth`` only those at most ``extent_m`` behind the box's nearest surface (5th
+    percentile)."""
+    x1, y1, x2, y2 = pixels
+    if x2 <= x1 or y2 <= y1:
+        return
+    # every other pixel in each direction: a box is a coarse stand-in for the
+    # object, and a quarter of its points keeps the planner's checks cheap
+    if depth is None:
+        out[y1:y2:2, x1:x2:2] = True
+        return
+    z = depth[y1:y2:2, x1:x2:2]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(z) & (z > 0)
+    vals = z[ok][:: max(1, int(ok.sum()) // 2000)]  # the 5th percentile of <= ~4000
+    if not vals.size:
+        return
+    k = int(0.05 * (vals.size - 1))
+    near = float(np.partition(vals, k)[k])
+    with np.errstate(invalid="ignore"):
+        out[y1:y2:2, x1:x2:2] |= ok & (z <= near + extent_m)
