@@ -226,24 +226,7 @@ def results_markdown(
             )
         lines += ["", f"Level {level}: {_summary_line(level_summary['summary'])}", ""]
     lines += [f"**Overall**: {_summary_line(summary['summary']['overall'])}", ""]
-    failures = sorted((r for r in records if not r.success), key=lambda r: (r.level, r.trial))
-    lines += ["## Failures", ""]
-    if failures:
-        lines += ["| Level | Trial | Item | Outcome | Reason |", "|" + " --- |" * 5]
-        lines += [
-            f"| {r.level} | {r.trial} | {r.item} | {r.outcome} | {r.failure_reason or '-'} |"
-            for r in failures
-        ]
-        lines += [
-            "",
-            "Counts: "
-            + ", ".join(
-                f"{reason} x{count}"
-                for reason, count in summary["summary"]["overall"]["failure_reasons"].items()
-            ),
-        ]
-    else:
-        lines.append("None.")
+    lines += _failures_section(records, summary)
     lines += ["", "## Hardware", ""]
     lines += [f"- {key}: {_hardware_value(value)}" for key, value in meta.hardware.items()]
     if not meta.hardware:
@@ -254,6 +237,22 @@ def results_markdown(
     if plot_name:
         lines += ["", "## Plot", "", f"![success rate and execution time]({plot_name})"]
     return "\n".join(lines) + "\n"
+
+
+def _failures_section(records: list[AttemptRecord], summary: dict[str, Any]) -> list[str]:
+    """The failed attempts as a table (by level, then trial) and the reason counts."""
+    failures = sorted((r for r in records if not r.success), key=lambda r: (r.level, r.trial))
+    lines = ["## Failures", ""]
+    if not failures:
+        return [*lines, "None."]
+    lines += ["| Level | Trial | Item | Outcome | Reason |", "|" + " --- |" * 5]
+    lines += [
+        f"| {r.level} | {r.trial} | {r.item} | {r.outcome} | {r.failure_reason or '-'} |"
+        for r in failures
+    ]
+    counts = summary["summary"]["overall"]["failure_reasons"]
+    lines += ["", "Counts: " + ", ".join(f"{reason} x{count}" for reason, count in counts.items())]
+    return lines
 
 
 def _hardware_value(value: Any) -> str:

@@ -191,6 +191,18 @@ def _text(r: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _check_numbers(args: argparse.Namespace) -> None:
+    """--threads at least 1, the confidences in [0, 1]."""
+    if args.threads < 1:
+        raise InputError(f"--threads must be >= 1, got {args.threads}")
+    for flag, v in (
+        ("--confidence", args.confidence),
+        ("--segmenter-confidence", args.segmenter_confidence),
+    ):
+        if not 0.0 <= v <= 1.0:
+            raise InputError(f"{flag} must be in [0, 1], got {v}")
+
+
 def run(args: argparse.Namespace) -> int:
     import cv2
 
@@ -208,14 +220,7 @@ def run(args: argparse.Namespace) -> int:
     intr = cam2base = None
     if depth is not None and has_camera:
         intr, cam2base = read_camera(args, shape)
-    if args.threads < 1:
-        raise InputError(f"--threads must be >= 1, got {args.threads}")
-    for flag, v in (
-        ("--confidence", args.confidence),
-        ("--segmenter-confidence", args.segmenter_confidence),
-    ):
-        if not 0.0 <= v <= 1.0:
-            raise InputError(f"{flag} must be in [0, 1], got {v}")
+    _check_numbers(args)
     robot = load_robot_config(args.robot_config)
     lo, hi = robot.camera.depth_range_m
     cfg = PipelineConfig(

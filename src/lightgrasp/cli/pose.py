@@ -11,11 +11,14 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from lightgrasp.errors import DepthError, InputError, NoGraspError
+
+if TYPE_CHECKING:
+    from lightgrasp.perception.posture import PostureResult
 
 EPILOG = """\
 camera: --intrinsics fx,fy,cx,cy (pixels) and --camera-pose x,y,z,rx,ry,rz (the
@@ -344,7 +347,7 @@ def _classify(
     cam2base: np.ndarray,
     pose: Any,
     depth_range: tuple[float, float],
-) -> Any:
+) -> PostureResult:
     """The posture classifier's result for the mask, with the method asked for."""
     from lightgrasp.perception import classify_posture
 
