@@ -67,7 +67,8 @@ def test_ik_near_rejects_bad_readings_far_poses_and_big_jumps(robot, model) -> N
     far[:3, 3] = [3.0, 0.0, 0.5]
     with pytest.raises(geo.UnreachableError, match="no possible solutions"):
         geo.ik_near(far, q0, robot, model)
-    strict = dataclasses.replace(robot, arm=dataclasses.replace(robot.arm, max_joint_jump=0.05))
+    arm = dataclasses.replace(robot.arm, max_joint_jump_deg=float(np.degrees(0.05)))
+    strict = dataclasses.replace(robot, arm=arm)
     assert np.allclose(geo.ik_near(tcp, q0 + 0.01, strict, model), q0, atol=1e-9)
     with pytest.raises(ValueRangeError, match="6 deg away from q_near .limit 3 deg"):
         geo.ik_near(tcp, q0 + 0.1, strict, model)
