@@ -67,7 +67,8 @@ def test_recipe_add_a_robot(configs) -> None:
     q16 = np.asarray(world_cfg.robot.observe_q, float)
     tcp = forward(q16, arm_from_config(robot16.arm)) @ flange2tcp(robot16)
     q10 = ik_near(tcp, q16, ur10e, arm_from_config(ur10e.arm))
-    robot_at = dataclasses.replace(world_cfg.robot, observe_q=tuple(float(v) for v in q10))
+    q10_deg = tuple(float(v) for v in np.degrees(q10))
+    robot_at = dataclasses.replace(world_cfg.robot, observe_q_deg=q10_deg)
     world10 = dataclasses.replace(world_cfg, robot=robot_at)
     scene = make_scene(1, 11, catalogue, world10, items=("soup_can",))
     with build_sim_task(ur10e, task_cfg, world10, catalogue, scene) as sim:
