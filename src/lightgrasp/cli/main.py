@@ -28,6 +28,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("hw", "lightgrasp.cli.hw"),
     ("pick", "lightgrasp.cli.real"),
     ("pack", "lightgrasp.cli.real"),
+    ("items", "lightgrasp.cli.items"),
     ("dataset", "lightgrasp.cli.dataset"),
     ("train", "lightgrasp.cli.train"),
     ("evaluate", "lightgrasp.cli.evaluate"),
