@@ -63,6 +63,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--world", type=Path, default=None, help="world / site YAML")
     p.add_argument("--catalogue", type=Path, default=None, help="items YAML")
     p.add_argument(
+        "--random-items",
+        type=int,
+        default=None,
+        metavar="N",
+        help="benchmark N procedural products drawn from --seed (lightgrasp items random) "
+        "instead of the catalogue; the catalogue is written to OUT/items.yaml",
+    )
+    p.add_argument(
         "--faults",
         default=None,
         metavar="all|NAME,...",
@@ -112,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
     task_cfg = load_task_config(args.task_config)
     world_cfg = load_world_config(args.world)
     catalogue = load_item_catalogue(args.catalogue)
+    if args.random_items is not None:
+        catalogue = _random_catalogue(args, world_cfg)
     items = None
     if args.items:
         items = tuple(s.strip() for s in args.items.split(",") if s.strip())
@@ -153,12 +163,44 @@ def run(args: argparse.Namespace) -> int:
     data = run_benchmark(
         opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue
     )
+    _write_families(args.out, levels, show=not args.json)
     summary = data.get("summary", {})
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         _print_summary(data, args.out)
     return 0
+
+
+def _random_catalogue(args: argparse.Namespace, world_cfg):  # noqa: ANN202
+    """--random-items: a procedural catalogue from --seed, written to OUT/items.yaml.
+
+    Drawn for all three levels whatever --level selects, so one seed is one catalogue."""
+    from lightgrasp.config.random_items import random_catalogue
+    from lightgrasp.io import atomic_write_text
+
+    if args.catalogue is not None or args.items:
+        raise InputError("--random-items draws its own catalogue: drop --catalogue / --items")
+    if args.faults is not None:
+        raise InputError("--random-items does not combine with --faults")
+    row = world_cfg.shelf.row
+    rc = random_catalogue(
+        args.seed, args.random_items, row_length_m=row.length, min_gap_m=row.min_gap
+    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(args.out / "items.yaml", rc.yaml_text())
+    return rc.catalogue
+
+
+def _write_families(out: Path, levels: tuple[int, ...], *, show: bool) -> None:
+    """families.json / families.md from the run's results.json (see bench.families)."""
+    from lightgrasp.bench.families import families_markdown, write_families
+    from lightgrasp.bench.report import load_results
+
+    records, _meta = load_results(out / "results.json")
+    summary = write_families(out, records, levels)
+    if show:
+        print(families_markdown(summary, levels).split("\n", 2)[2], end="")
 
 
 def _print_summary(data: dict, out: Path) -> None:

@@ -26,6 +26,7 @@ import dataclasses
 import itertools
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import cv2
 import numpy as np
@@ -209,7 +210,59 @@ def _candidates(
         yield from _both_sides(lambda F: search.rims(F, "top"), R90, flip)
 
 
+@dataclass(frozen=True, eq=False)
+class GraspProblem:
+    """One object's grasp search, ready to run: :func:`prepare_grasp_problem` builds it,
+    :func:`plan_grasp` takes its first feasible candidate and
+    :func:`lightgrasp.perception.grasp_options.plan_grasp_options` several."""
+
+    search: GraspSearch
+    posture: str
+    approach: np.ndarray
+    roll: float
+    long_axis: np.ndarray
+    roll_2d: float
+    roll_3d: float | None
+    roll_source: str
+    pose2d: ObjectPose2D
+    posture_result: PostureResult | None
+    notes: tuple[str, ...]
+    intrinsics: CameraIntrinsics
+    cam2base: np.ndarray
+    pregrasp_distance: float
+
+    def candidates(self) -> Iterator[Candidate]:
+        return _candidates(self.search, self.posture, self.approach, self.roll, self.long_axis)
+
+
 def plan_grasp(
+    mask: np.ndarray,
+    depth: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    cam2base: np.ndarray,
+    **kwargs: Any,
+) -> Grasp:
+    """Plan a grasp of the masked object (see the module doc for the strategy).
+
+    Keyword arguments: those of :func:`prepare_grasp_problem`. Raises
+    :class:`InputError` on bad inputs, :class:`DepthError` when the object has too little
+    valid depth and :class:`NoGraspError` when no candidate fits.
+    """
+    problem = prepare_grasp_problem(mask, depth, intrinsics, cam2base, **kwargs)
+    search = problem.search
+    rejected: list[str] = []
+    for cand in problem.candidates():
+        ev = search.evaluate(cand)
+        if ev.ok:
+            return build_grasp(problem, ev)
+        rejected.append(ev.reason)
+    raise NoGraspError(
+        f"no feasible grasp for the {problem.posture} object: "
+        + "; ".join(search.summary(rejected))
+    )
+
+
+def prepare_grasp_problem(
     mask: np.ndarray,
     depth: np.ndarray,
     intrinsics: CameraIntrinsics,
@@ -229,15 +282,13 @@ def plan_grasp(
     max_points: int = 2000,
     camera_box: tuple[np.ndarray, np.ndarray] | None = None,
     points: ObjectPoints | None = None,
-) -> Grasp:
-    """Plan a grasp of the masked object (see the module doc for the strategy).
+) -> GraspProblem:
+    """The grasp search for the masked object (see the module doc for the strategy).
 
     ``obstacles``: bool / int mask of the other objects (same H x W). ``posture``: None
     classifies with ``posture_method``. ``points``: the object's points when the caller
     already has them, from :func:`object_points` with this ``pose2d`` (required then),
-    depth, camera, depth range and ``max_points``; else they are computed here. Raises
-    :class:`InputError` on bad inputs, :class:`DepthError` when the object has too little
-    valid depth and :class:`NoGraspError` when no candidate fits.
+    depth, camera, depth range and ``max_points``; else they are computed here.
     """
     if posture is not None and posture not in POSTURES:
         raise InputError(f"posture must be None or one of {POSTURES}, got {posture!r}")
@@ -289,25 +340,36 @@ def plan_grasp(
     )
     if camera_box is not None:
         setup = dataclasses.replace(setup, cam_box=gg.check_box(camera_box, "camera_box"))
-    search = GraspSearch(setup)
-    rejected: list[str] = []
-    chosen: Evaluation | None = None
-    for cand in _candidates(search, posture, approach, roll, long_axis):
-        ev = search.evaluate(cand)
-        if ev.ok:
-            chosen = ev
-            break
-        rejected.append(ev.reason)
-    if chosen is None:
-        raise NoGraspError(
-            f"no feasible grasp for the {posture} object: " + "; ".join(search.summary(rejected))
-        )
+    return GraspProblem(
+        search=GraspSearch(setup),
+        posture=posture,
+        approach=approach,
+        roll=roll,
+        long_axis=long_axis,
+        roll_2d=r2,
+        roll_3d=r3,
+        roll_source=source,
+        pose2d=pose2d,
+        posture_result=posture_res,
+        notes=tuple(notes),
+        intrinsics=intrinsics,
+        cam2base=c2b,
+        pregrasp_distance=pregrasp_distance,
+    )
+
+
+def build_grasp(problem: GraspProblem, chosen: Evaluation, *, notes: Sequence[str] = ()) -> Grasp:
+    """The :class:`Grasp` of a feasible evaluation of ``problem``'s search."""
+    search, setup = problem.search, problem.search.setup
+    c2b, intrinsics, pose2d = problem.cam2base, problem.intrinsics, problem.pose2d
+    pregrasp_distance = problem.pregrasp_distance
+    rejected = [ev.reason for ev in search.evaluations if not ev.ok]
     R = chosen.candidate.R
+    roll_src = problem.roll_source
     if chosen.candidate.kind == "top":
         roll_used = gg.roll_of_long_axis(R[:, 1], c2b)
-        roll_src = source
     else:
-        roll_used, roll_src = roll, source
+        roll_used = problem.roll
     tcp2base = make_transform(R, chosen.tcp)
     pre = tcp2base.copy()
     pre[:3, 3] -= pregrasp_distance * R[:, 2]
@@ -332,18 +394,18 @@ def plan_grasp(
         object_width_m=chosen.width,
         approach=R[:, 2].copy(),
         closing=R[:, 0].copy(),
-        posture=posture,
+        posture=problem.posture,
         strategy=chosen.candidate.strategy,
         grasp_pixel=grasp_px,
         P_grasp_base=chosen.surface,
-        roll_2d_deg=r2,
-        roll_3d_deg=r3,
+        roll_2d_deg=problem.roll_2d,
+        roll_3d_deg=problem.roll_3d,
         roll_deg=float(roll_used),
         roll_source=roll_src,
         pose2d=pose2d,
-        posture_result=posture_res,
+        posture_result=problem.posture_result,
         finger_boxes_base=boxes,
         finger_boxes_px=boxes_px,
         rejected=tuple(search.summary(rejected)),
-        notes=tuple(notes + list(chosen.notes)),
+        notes=tuple([*problem.notes, *chosen.notes, *notes]),
     )
