@@ -17,6 +17,8 @@ from lightgrasp.perception.grasp_setup import (
     MIN_PINCH_M,
     MIN_SLAB_POINTS,
     PAD_MARGIN_M,
+    PALM_DEPTH_M,
+    RELEASE_MARGIN_M,
     SELF_MARGIN_M,
     TOP_BAND_M,
     Candidate,
@@ -274,6 +276,9 @@ class GraspSearch:
                 "self",
                 width=width,
             )
+        clash = self._body_clash(c, fr, tcp)
+        if clash:
+            return Evaluation(c, False, f"{where}: {clash}", "self", width=width)
         hits = 0
         if st.ob_pts.size:
             ob = self._obstacles_in(c.R)  # sorted by S: slice the finger boxes' S range
@@ -306,6 +311,49 @@ class GraspSearch:
                 width=width,
             )
         return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+
+    def _palm_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The gripper body behind the fingers as a box in the grasp frame (TCP origin)."""
+        st = self.setup
+        half = np.array([st.palm_half_w, st.palm_half_s, 0.0])
+        d_hi = -st.palm_setback
+        lo, hi = -half, half
+        lo[2], hi[2] = d_hi - PALM_DEPTH_M, d_hi
+        return lo, hi
+
+    def _body_clash(self, c: Candidate, fr: _Frame, tcp: np.ndarray) -> str:
+        """Why the gripper body or the opened fingers would hit the object or a
+        neighbour ("" when they do not): the body against the object's points at the
+        grasp and against the neighbours' on the way in; for a front grasp the fingers
+        opened fully (the release at the place) against the object's points."""
+        st = self.setup
+        lo, hi = self._palm_box()
+        local = tcp @ c.R  # the TCP in the grasp frame
+        own = gg.count_in_boxes(fr.WSD - local, [(lo, hi)])
+        if own >= MIN_OBSTACLE_HITS:
+            return f"the gripper body would hit the object ({own} points)"
+        if st.ob_pts.size:
+            swept = (lo - np.array([0.0, 0.0, st.sweep]), hi)
+            n = gg.count_in_boxes(self._obstacles_in(c.R) - local, [swept])
+            if n >= MIN_OBSTACLE_HITS:
+                return f"the gripper body would hit a neighbouring object ({n} points)"
+        if c.kind == "front":
+            m = RELEASE_MARGIN_M
+            boxes = gg.finger_boxes(
+                st.stroke,
+                st.stroke,
+                finger_width=st.fw,
+                finger_thickness=st.ft,
+                finger_depth=st.fd,
+                clearance=m,
+                sweep=st.sweep,
+            )
+            hw = st.fw / 2.0 + m
+            i0, i1 = np.searchsorted(fr.S, [c.s - hw, c.s + hw])
+            n = gg.count_in_boxes(fr.WSD[i0:i1] - local, boxes) if i1 > i0 else 0
+            if n >= MIN_OBSTACLE_HITS:
+                return f"the fully opened fingers would catch a part of the object ({n} points)"
+        return ""
 
     def _camera_hits(self, R: np.ndarray, tcp: np.ndarray) -> int:
         """Obstacle points inside the wrist camera's box (enlarged by the clearance)."""

@@ -19,6 +19,10 @@ MIN_CURVATURE = 5.0  # 1/m: a top profile z = a w^2 + ... with a < -this is a cr
 MIN_PINCH_M = 0.004  # a top grasp must reach at least this far down the object
 PAD_MARGIN_M = 0.006  # top grasps: fingertips this far below mid-height, pads this far in
 SELF_MARGIN_M = 0.003  # the fingers' own volume, grown by this, must miss the object
+RELEASE_MARGIN_M = 0.008  # front grasps: the fully opened fingers, grown by this (the
+# finger links are thicker than the pads, the item may turn a few degrees in the hand),
+# must miss the object: they open there at the place and back off along the approach
+PALM_DEPTH_M = 0.10  # gripper body length behind its front face, checked for collisions
 
 
 def crest(w: np.ndarray, z: np.ndarray) -> float | None:
@@ -59,6 +63,7 @@ class Setup:
     sweep: float
     step: float
     palm_half_s: float = 0.032  # gripper body half extent across the closing direction
+    palm_half_w: float = 0.046  # gripper body half extent along the closing direction
     palm_setback: float = 0.055
     support_margin: float = 0.006  # the gripper stays this far above the object's bottom
     # wrist camera as an axis-aligned box (lo, hi) in the TCP frame, checked like a finger
@@ -106,6 +111,7 @@ class Setup:
             sweep=sweep,
             step=step,
             palm_half_s=gripper.palm_height_mm / 2000.0,
+            palm_half_w=gripper.palm_width_mm / 2000.0,
             palm_setback=gripper.palm_setback_mm / 1000.0,
         )
 

@@ -50,10 +50,11 @@ from lightgrasp.perception import (
     ObjectPose2D,
     estimate_pose,
     object_points,
-    plan_grasp,
 )
+from lightgrasp.perception.grasp_options import plan_grasp_options
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
+from lightgrasp.task.grasp_choice import choose_grasp
 from lightgrasp.task.outcomes import Outcome, State, TaskFault, UnsafeCommandError
 from lightgrasp.task.perceivers import ItemNotFoundError, ItemObservation, Perceiver
 from lightgrasp.task.poses import (
@@ -438,7 +439,7 @@ class PickAndPlace:
             back[2, 3] += m.pregrasp_distance_m
         else:
             back[:3, 3] -= m.pregrasp_distance_m * grasp.approach
-            back[2, 3] += 0.02
+            # straight back: a rise here would lift a handle or lip over a finger
         self._move_l_tcp(back)
         # straight up above the placed items before the joint-space move swings the arm
         clear = back.copy()
@@ -475,10 +476,10 @@ class PickAndPlace:
         if not self.gripper.object_detected():
             raise TaskFault(Outcome.GRASP_FAILED, f"grasp lost during {when}")
 
-    def _plan(self, near: Detection) -> Grasp:
+    def _plan(self, near: Detection) -> tuple[tuple[Grasp, ...], ...]:
         f, obs = near.frame, near.observation
         try:
-            return plan_grasp(
+            return plan_grasp_options(
                 obs.mask,
                 f.depth,
                 f.intrinsics,
@@ -505,8 +506,18 @@ class PickAndPlace:
         result.near = near
         self._enter(result, State.PLAN_GRASP)
         t0 = time.perf_counter()
-        grasp = self._plan(near)
+        options = self._plan(near)
         result.exec_time_s = (time.perf_counter() - t0) + near.time_s
+        # q-near over the grasps and their half-turn twins; unreachable, not a halt
+        choice = choose_grasp(
+            options,
+            self._joint_readings(),
+            model=self.model,
+            flange2tcp=self.arm_tcp_offset,
+            envelope=self.robot.envelope,
+            max_joint_jump=self.robot.arm.max_joint_jump,
+        )
+        grasp = choice.grasp
         result.perception_times_s.append(result.exec_time_s)
         result.grasp = grasp
         self.log.add(
@@ -518,16 +529,21 @@ class PickAndPlace:
             width_m=grasp.object_width_m,
             opening_m=grasp.opening_width_m,
             exec_time_s=result.exec_time_s,
+            half_turn=choice.twin,
+            option=choice.group,
+            joint_jump_deg=float(np.degrees(choice.jump_rad)),
+            tried=list(choice.tried),
         )
         self._check_grasp_values(near, grasp)
-        for name, pose in (("grasp", grasp.tcp2base), ("pre-grasp", grasp.pregrasp_tcp2base)):
-            try:
-                check_envelope(pose[:3, 3], self.robot.envelope)
-            except OutOfEnvelopeError as exc:
-                raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
-        q_pre = self._ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
-        self._ik(grasp.tcp2base, q_pre)  # reachable before anything moves
-        return near, grasp, q_pre
+        return near, grasp, choice.q_pre
+
+    def _joint_readings(self) -> np.ndarray:
+        """The current joints; readings that are not six finite numbers are a value out
+        of range (a sensor fault), unlike a grasp the arm cannot reach."""
+        q = np.asarray(self.arm.joint_positions(), dtype=float)
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise ValueRangeError(f"joint readings out of range: {q!r}")
+        return q
 
     def _check_grasp_values(self, near: Detection, grasp: Grasp) -> None:
         """Fallback 4's range checks on the grasp point (camera frame and base frame)."""
