@@ -43,9 +43,9 @@ def _solve(
     """(q_pre, q_grasp, largest joint jump); raises NoSolutionError (envelope, IK)."""
     for pose in (grasp.pregrasp_tcp2base, grasp.tcp2base):
         check_envelope(pose[:3, 3], env)
-    tcp2flange = invert(flange2tcp)
-    q_pre = inverse(grasp.pregrasp_tcp2base @ tcp2flange, q_now, model)
-    q_grasp = inverse(grasp.tcp2base @ tcp2flange, q_pre, model)
+    to_flange = invert(flange2tcp)  # tcp2base @ to_flange = flange2base, as PickAndPlace._ik
+    q_pre = inverse(grasp.pregrasp_tcp2base @ to_flange, q_now, model)
+    q_grasp = inverse(grasp.tcp2base @ to_flange, q_pre, model)
     jump = max(float(np.max(np.abs(q_pre - q_now))), float(np.max(np.abs(q_grasp - q_pre))))
     return q_pre, q_grasp, jump
 

@@ -1,0 +1,76 @@
+"""Grasp options: the half-turn equivalent of a grasp from above closes on the same
+points; several orientations are offered; body / release collision checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lightgrasp.config import load_robot_config
+from lightgrasp.errors import NoGraspError
+from lightgrasp.perception import plan_grasp
+from lightgrasp.perception.grasp_options import HALF_TURN, plan_grasp_options
+from lightgrasp.perception.synthetic import SHELF_TOP_Z, Box, shelf_scene
+
+GRIPPER = load_robot_config().gripper
+Z0 = SHELF_TOP_Z
+
+
+def _scene(objects, target):
+    scene = shelf_scene(objects, target=target)
+    others = scene.labels >= 2
+    kw = {"gripper": GRIPPER, "obstacles": others if others.any() else None}
+    return (scene.labels == 1, scene.depth, scene.intrinsics, scene.cam2base), kw
+
+
+@pytest.mark.parametrize("yaw_deg", [0.0, 20.0, -25.0])
+def test_lying_box_offers_its_half_turn_twin(yaw_deg):
+    butter = Box((0.55, 0.0, Z0 + 0.016), (0.115, 0.065, 0.032), yaw_deg=yaw_deg)
+    args, kw = _scene([(1, butter)], butter.center)
+    groups = plan_grasp_options(*args, **kw)
+    first = plan_grasp(*args, **kw)
+    g, twin = groups[0]
+    assert np.allclose(g.tcp2base, first.tcp2base) and g.strategy == first.strategy
+    assert np.allclose(twin.tcp2base[:3, :3], g.tcp2base[:3, :3] @ HALF_TURN)
+    assert np.allclose(twin.tcp2base[:3, 3], g.tcp2base[:3, 3], atol=1e-9)
+    assert twin.object_width_m == pytest.approx(g.object_width_m)
+    assert np.allclose(twin.closing, -g.closing) and np.allclose(twin.approach, g.approach)
+    assert any("symmetric equivalent" in n for n in twin.notes)
+
+
+def test_further_groups_have_other_orientations():
+    butter = Box((0.55, 0.0, Z0 + 0.016), (0.070, 0.060, 0.032))
+    args, kw = _scene([(1, butter)], butter.center)
+    groups = plan_grasp_options(*args, **kw, max_groups=3)
+    assert len(groups) >= 2
+    closings = [abs(grp[0].closing) for grp in groups]
+    assert not np.allclose(closings[0], closings[1], atol=0.05)
+    assert len(plan_grasp_options(*args, **kw, max_groups=1)) == 1
+
+
+def test_front_grasps_have_no_twin():
+    can_box = Box((0.55, 0.0, Z0 + 0.06), (0.05, 0.06, 0.12))
+    args, kw = _scene([(1, can_box)], can_box.center)
+    groups = plan_grasp_options(*args, **kw)
+    assert groups[0][0].strategy == "centroid" and len(groups[0]) == 1
+
+
+def test_no_option_raises_like_plan_grasp():
+    wide = Box((0.60, 0.0, Z0 + 0.05), (0.10, 0.10, 0.10))
+    args, kw = _scene([(1, wide)], wide.center)
+    with pytest.raises(NoGraspError, match="no feasible grasp"):
+        plan_grasp_options(*args, **kw)
+
+
+def test_front_grasp_keeps_open_fingers_clear_of_a_handle_above():
+    """A bar sticking out sideways just above the grasp (a handle, a lip): the fully
+    opened fingers at the release would catch it, so the grasp moves down."""
+    body = Box((0.55, 0.0, Z0 + 0.10), (0.05, 0.06, 0.20))
+    bar = Box((0.55, 0.045, Z0 + 0.105), (0.014, 0.04, 0.01))  # 100-110 mm up, to the side
+    plain, kw0 = _scene([(1, body)], body.center)
+    g0 = plan_grasp(*plain, **kw0)
+    with_bar, kw = _scene([(1, body), (1, bar)], body.center)
+    g = plan_grasp(*with_bar, **kw)
+    pad_top = g.tcp2base[2, 3] + GRIPPER.finger_width_mm / 2000.0
+    assert g0.tcp2base[2, 3] + GRIPPER.finger_width_mm / 2000.0 > Z0 + 0.10  # unobstructed
+    assert pad_top < Z0 + 0.100 - 0.010  # below the bar by more than the pad-only 7 mm
