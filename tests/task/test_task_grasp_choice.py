@@ -20,6 +20,7 @@ ROBOT = load_robot_config()
 MODEL = arm_from_config(ROBOT.arm)
 F2T = flange2tcp(ROBOT)
 Q_OBSERVE = np.radians([0.0, -90.0, -120.0, 30.0, 90.0, 180.0])
+MAX_JUMP = np.radians(175.0)  # configs/robot.yaml max_joint_jump_deg
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +36,7 @@ def _q_pre(grasp, q_near):
     return inverse(grasp.pregrasp_tcp2base @ invert(F2T), q_near, MODEL)
 
 
-def _choose(groups, q_now, max_jump=np.radians(175.0)):
+def _choose(groups, q_now, max_jump=MAX_JUMP):
     return choose_grasp(
         groups,
         q_now,
