@@ -508,6 +508,9 @@ class PickAndPlace:
         t0 = time.perf_counter()
         options = self._plan(near)
         result.exec_time_s = (time.perf_counter() - t0) + near.time_s
+        result.perception_times_s.append(result.exec_time_s)
+        result.grasp = options[0][0]
+        self._check_grasp_values(near, result.grasp)  # the same point for every option
         # q-near over the grasps and their half-turn twins; unreachable, not a halt
         choice = choose_grasp(
             options,
@@ -517,9 +520,7 @@ class PickAndPlace:
             envelope=self.robot.envelope,
             max_joint_jump=self.robot.arm.max_joint_jump,
         )
-        grasp = choice.grasp
-        result.perception_times_s.append(result.exec_time_s)
-        result.grasp = grasp
+        grasp = result.grasp = choice.grasp
         self.log.add(
             "grasp",
             item=item,
@@ -534,7 +535,6 @@ class PickAndPlace:
             joint_jump_deg=float(np.degrees(choice.jump_rad)),
             tried=list(choice.tried),
         )
-        self._check_grasp_values(near, grasp)
         return near, grasp, choice.q_pre
 
     def _joint_readings(self) -> np.ndarray:
