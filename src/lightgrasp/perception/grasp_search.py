@@ -13,10 +13,12 @@ import numpy as np
 from lightgrasp.perception import grasp_geometry as gg
 from lightgrasp.perception.grasp_setup import (
     HIDDEN_COS,
+    MAX_TAPER,
     MIN_OBSTACLE_HITS,
     MIN_PINCH_M,
     MIN_SLAB_POINTS,
     PAD_MARGIN_M,
+    PAD_REACH_FRACTION,
     PALM_DEPTH_M,
     RELEASE_MARGIN_M,
     SELF_MARGIN_M,
@@ -182,10 +184,10 @@ class GraspSearch:
         st, fr = self.setup, self.frame(c.R)
         where = f"{c.strategy} ({c.kind}, {c.offset * 1000:+.0f} mm)"
         i0, i1 = np.searchsorted(fr.S, [c.s - st.fw / 2.0, c.s + st.fw / 2.0])
-        W, D, Z = fr.W[i0:i1], fr.D[i0:i1], fr.Z[i0:i1]
+        W, D, Z, S = fr.W[i0:i1], fr.D[i0:i1], fr.Z[i0:i1], fr.S[i0:i1]
         if c.segment is not None:
             sel = (W >= c.segment[0] - 1e-9) & (W <= c.segment[1] + 1e-9)
-            W, D, Z = W[sel], D[sel], Z[sel]
+            W, D, Z, S = W[sel], D[sel], Z[sel], S[sel]
         if W.size < MIN_SLAB_POINTS:
             return Evaluation(
                 c, False, f"{where}: too few depth points under the fingers", "points"
@@ -210,7 +212,8 @@ class GraspSearch:
             front, d_tcp = -local_top, -local_top + depth_in
             band = Z >= local_top - TOP_BAND_M
             top_w, top_z = W[band], Z[band]
-            W = W[D <= d_tcp + 1e-9]
+            reach = D <= d_tcp + 1e-9
+            W, S = W[reach], S[reach]
             if W.size < MIN_SLAB_POINTS:
                 return Evaluation(
                     c, False, f"{where}: too few points within finger reach", "points"
@@ -219,6 +222,14 @@ class GraspSearch:
                 w_lo, w_hi = self._hidden_extent(W, top_w, top_z, c.R[:, 0])
             else:
                 w_lo, w_hi = float(W.min()), float(W.max())
+            raised = self._pad_limit(c, fr, w_lo, w_hi, d_tcp)
+            if raised is not None:  # the pads would land on a wider part below: pinch higher
+                if raised - front < MIN_PINCH_M:
+                    return Evaluation(
+                        c, False, f"{where}: the pads would land on a wider part below", "self"
+                    )
+                notes.append(f"pinched {(d_tcp - raised) * 1000:.0f} mm higher: pads clear")
+                d_tcp = raised
         else:
             w_lo, w_hi = float(W.min()), float(W.max())
             front = float(D.min())
@@ -239,6 +250,16 @@ class GraspSearch:
                 False,
                 f"{where}: {width * 1000:.1f} mm wide > {st.max_width * 1000:.1f} mm",
                 "width",
+                width=width,
+            )
+        taper = self._taper(S, W, c.s)
+        if taper > MAX_TAPER:
+            return Evaluation(
+                c,
+                False,
+                f"{where}: the sides slope {np.degrees(np.arctan(taper)):.0f} deg under the "
+                "pads (a chord of a round outline slips out)",
+                "taper",
                 width=width,
             )
         w_mid = 0.5 * (w_lo + w_hi)
@@ -276,7 +297,7 @@ class GraspSearch:
                 "self",
                 width=width,
             )
-        clash = self._body_clash(c, fr, tcp)
+        clash = self._body_clash(c, fr, tcp, width)
         if clash:
             return Evaluation(c, False, f"{where}: {clash}", "self", width=width)
         hits = 0
@@ -321,7 +342,7 @@ class GraspSearch:
         lo[2], hi[2] = d_hi - PALM_DEPTH_M, d_hi
         return lo, hi
 
-    def _body_clash(self, c: Candidate, fr: _Frame, tcp: np.ndarray) -> str:
+    def _body_clash(self, c: Candidate, fr: _Frame, tcp: np.ndarray, width: float) -> str:
         """Why the gripper body or the opened fingers would hit the object or a
         neighbour ("" when they do not): the body against the object's points at the
         grasp and against the neighbours' on the way in; for a front grasp the fingers
@@ -354,6 +375,38 @@ class GraspSearch:
             if n >= MIN_OBSTACLE_HITS:
                 return f"the fully opened fingers would catch a part of the object ({n} points)"
         return ""
+
+    def _pad_limit(
+        self, c: Candidate, fr: _Frame, w_lo: float, w_hi: float, d_tcp: float
+    ) -> float | None:
+        """Top grasps: the deepest TCP at which the pads, which reach half their length
+        past the planned fingertips, stay above the object's points beside the pinch
+        (a pouch's dome under its seam, a blister card under its bubble); None when
+        ``d_tcp`` is already clear."""
+        st = self.setup
+        m = SELF_MARGIN_M
+        hw = st.fw / 2.0 + m
+        i0, i1 = np.searchsorted(fr.S, [c.s - hw, c.s + hw])
+        if i1 <= i0:
+            return None
+        W, D = fr.W[i0:i1], fr.D[i0:i1]
+        w_mid, half = 0.5 * (w_lo + w_hi), 0.5 * (w_hi - w_lo)
+        off = np.abs(W - w_mid)
+        beside = (off >= half + m) & (off <= half + st.clearance + st.ft + m)
+        reach = PAD_REACH_FRACTION * st.fd + m
+        under = beside & (D > d_tcp - st.fd) & (D <= d_tcp + reach)
+        if np.count_nonzero(under) < MIN_OBSTACLE_HITS:
+            return None
+        return float(np.sort(D[under])[MIN_OBSTACLE_HITS - 1]) - reach
+
+    def _taper(self, S: np.ndarray, W: np.ndarray, s: float) -> float:
+        """Slope of the object's half-width across the pads (0: parallel sides); a chord
+        near the edge of a round outline has steep, slippery contacts."""
+        q = self.setup.fw / 4.0
+        a, b = W[S <= s - q], W[S >= s + q]
+        if a.size < MIN_SLAB_POINTS or b.size < MIN_SLAB_POINTS:
+            return 0.0
+        return abs(float(np.ptp(a) - np.ptp(b))) / 2.0 / (2.0 * q)
 
     def _camera_hits(self, R: np.ndarray, tcp: np.ndarray) -> int:
         """Obstacle points inside the wrist camera's box (enlarged by the clearance)."""

@@ -22,6 +22,9 @@ SELF_MARGIN_M = 0.003  # the fingers' own volume, grown by this, must miss the o
 RELEASE_MARGIN_M = 0.008  # front grasps: the fully opened fingers, grown by this (the
 # finger links are thicker than the pads, the item may turn a few degrees in the hand),
 # must miss the object: they open there at the place and back off along the approach
+PAD_REACH_FRACTION = 0.5  # the pads are centred on the TCP: they reach half their length
+# beyond it along the approach (sim/mjcf_robot.py, and a 2F-85 TCP at the pad centre)
+MAX_TAPER = 0.45  # |d(width/2)/dS| over the pads: steeper contacts squeeze the item out
 PALM_DEPTH_M = 0.10  # gripper body length behind its front face, checked for collisions
 
 
