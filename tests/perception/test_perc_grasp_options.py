@@ -27,7 +27,7 @@ def _scene(objects, target):
 def test_lying_box_offers_its_half_turn_twin(yaw_deg):
     butter = Box((0.55, 0.0, Z0 + 0.016), (0.115, 0.065, 0.032), yaw_deg=yaw_deg)
     args, kw = _scene([(1, butter)], butter.center)
-    groups = plan_grasp_options(*args, **kw)
+    groups = tuple(plan_grasp_options(*args, **kw))
     first = plan_grasp(*args, **kw)
     g, twin = groups[0]
     assert np.allclose(g.tcp2base, first.tcp2base) and g.strategy == first.strategy
@@ -41,17 +41,17 @@ def test_lying_box_offers_its_half_turn_twin(yaw_deg):
 def test_further_groups_have_other_orientations():
     butter = Box((0.55, 0.0, Z0 + 0.016), (0.070, 0.060, 0.032))
     args, kw = _scene([(1, butter)], butter.center)
-    groups = plan_grasp_options(*args, **kw, max_groups=3)
+    groups = tuple(plan_grasp_options(*args, **kw, max_groups=3))
     assert len(groups) >= 2
     closings = [abs(grp[0].closing) for grp in groups]
     assert not np.allclose(closings[0], closings[1], atol=0.05)
-    assert len(plan_grasp_options(*args, **kw, max_groups=1)) == 1
+    assert len(tuple(plan_grasp_options(*args, **kw, max_groups=1))) == 1
 
 
 def test_front_grasps_have_no_twin():
     can_box = Box((0.55, 0.0, Z0 + 0.06), (0.05, 0.06, 0.12))
     args, kw = _scene([(1, can_box)], can_box.center)
-    groups = plan_grasp_options(*args, **kw)
+    groups = tuple(plan_grasp_options(*args, **kw))
     assert groups[0][0].strategy == "centroid" and len(groups[0]) == 1
 
 
@@ -74,3 +74,13 @@ def test_front_grasp_keeps_open_fingers_clear_of_a_handle_above():
     pad_top = g.tcp2base[2, 3] + GRIPPER.finger_width_mm / 2000.0
     assert g0.tcp2base[2, 3] + GRIPPER.finger_width_mm / 2000.0 > Z0 + 0.10  # unobstructed
     assert pad_top < Z0 + 0.100 - 0.010  # below the bar by more than the pad-only 7 mm
+
+
+def test_later_groups_are_searched_only_when_asked_for():
+    butter = Box((0.55, 0.0, Z0 + 0.016), (0.070, 0.060, 0.032))
+    args, kw = _scene([(1, butter)], butter.center)
+    options = plan_grasp_options(*args, **kw)
+    assert len(options._done) == 1  # only the first group planned so far
+    groups = tuple(options)
+    assert groups[0] is options.first and len(groups) >= 2
+    assert tuple(options) == groups  # iterating again gives the same groups

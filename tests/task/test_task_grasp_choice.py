@@ -27,9 +27,10 @@ MAX_JUMP = np.radians(175.0)  # configs/robot.yaml max_joint_jump_deg
 def groups():
     butter = Box((0.55, 0.0, SHELF_TOP_Z + 0.016), (0.115, 0.065, 0.032), yaw_deg=10.0)
     sc = shelf_scene([(1, butter)], target=butter.center)
-    return plan_grasp_options(
+    options = plan_grasp_options(
         sc.labels == 1, sc.depth, sc.intrinsics, sc.cam2base, gripper=ROBOT.gripper
     )
+    return tuple(options)
 
 
 def _q_pre(grasp, q_near):

@@ -17,6 +17,7 @@ grasp that cannot be reached is re-planned with the next one.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -59,6 +60,28 @@ def _twin(problem: GraspProblem, ev: Evaluation) -> Grasp | None:
     return build_grasp(problem, twin, notes=(TWIN_NOTE,)) if twin.ok else None
 
 
+class GraspOptions:
+    """The groups of :func:`plan_grasp_options`: the first is planned at once, the
+    others only when iterated past it (a reachable first grasp costs no extra search)."""
+
+    def __init__(self, first: tuple[Grasp, ...], rest: Iterator[tuple[Grasp, ...]]) -> None:
+        self.first = first
+        self._rest = rest
+        self._done: list[tuple[Grasp, ...]] = [first]
+
+    def __iter__(self) -> Iterator[tuple[Grasp, ...]]:
+        i = 0
+        while True:
+            if i < len(self._done):
+                yield self._done[i]
+                i += 1
+                continue
+            nxt = next(self._rest, None)
+            if nxt is None:
+                return
+            self._done.append(nxt)
+
+
 def plan_grasp_options(
     mask: np.ndarray,
     depth: np.ndarray,
@@ -67,34 +90,39 @@ def plan_grasp_options(
     *,
     max_groups: int = 3,
     **kwargs: Any,
-) -> tuple[tuple[Grasp, ...], ...]:
+) -> GraspOptions:
     """Feasible grasps in groups of symmetric equivalents (see the module doc).
 
     ``kwargs`` are those of :func:`lightgrasp.perception.grasp.prepare_grasp_problem`.
-    The first group's first grasp is :func:`plan_grasp`'s. Raises
-    :class:`NoGraspError` when no candidate fits (as :func:`plan_grasp`)."""
+    The first group's first grasp is :func:`plan_grasp`'s; later groups are searched
+    lazily. Raises :class:`NoGraspError` when no candidate fits (as :func:`plan_grasp`)."""
     problem = prepare_grasp_problem(mask, depth, intrinsics, cam2base, **kwargs)
+    groups = _groups(problem, max_groups)
+    first = next(groups, None)
+    if first is None:
+        rejected = [ev.reason for ev in problem.search.evaluations if not ev.ok]
+        raise NoGraspError(
+            f"no feasible grasp for the {problem.posture} object: "
+            + "; ".join(problem.search.summary(rejected))
+        )
+    return GraspOptions(first, groups)
+
+
+def _groups(problem: GraspProblem, max_groups: int) -> Iterator[tuple[Grasp, ...]]:
     search = problem.search
-    groups: list[tuple[Grasp, ...]] = []
     seen: set[tuple[float, ...]] = set()
-    rejected: list[str] = []
+    n = 0
     for cand in problem.candidates():
         key = _orientation_key(cand.R)
         if key in seen:
             continue  # this orientation has its grasp already: no need to score more
         ev = search.evaluate(cand)
         if not ev.ok:
-            rejected.append(ev.reason)
             continue
         seen.add(key)
-        first = build_grasp(problem, ev)
         twin = _twin(problem, ev)
-        groups.append((first,) if twin is None else (first, twin))
-        if len(groups) >= max_groups:
-            break
-    if not groups:
-        raise NoGraspError(
-            f"no feasible grasp for the {problem.posture} object: "
-            + "; ".join(search.summary(rejected))
-        )
-    return tuple(groups)
+        first = build_grasp(problem, ev)
+        yield (first,) if twin is None else (first, twin)
+        n += 1
+        if n >= max_groups:
+            return

@@ -12,7 +12,7 @@ not a sensor fault and must not halt the robot.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,7 +51,7 @@ def _solve(
 
 
 def choose_grasp(
-    groups: Sequence[Sequence[Grasp]],
+    groups: Iterable[Sequence[Grasp]],
     q_now: np.ndarray,
     *,
     model: ArmModel,

@@ -51,7 +51,7 @@ from lightgrasp.perception import (
     estimate_pose,
     object_points,
 )
-from lightgrasp.perception.grasp_options import plan_grasp_options
+from lightgrasp.perception.grasp_options import GraspOptions, plan_grasp_options
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
 from lightgrasp.task.grasp_choice import choose_grasp
@@ -476,7 +476,7 @@ class PickAndPlace:
         if not self.gripper.object_detected():
             raise TaskFault(Outcome.GRASP_FAILED, f"grasp lost during {when}")
 
-    def _plan(self, near: Detection) -> tuple[tuple[Grasp, ...], ...]:
+    def _plan(self, near: Detection) -> GraspOptions:
         f, obs = near.frame, near.observation
         try:
             return plan_grasp_options(
@@ -509,7 +509,7 @@ class PickAndPlace:
         options = self._plan(near)
         result.exec_time_s = (time.perf_counter() - t0) + near.time_s
         result.perception_times_s.append(result.exec_time_s)
-        result.grasp = options[0][0]
+        result.grasp = options.first[0]
         self._check_grasp_values(near, result.grasp)  # the same point for every option
         # q-near over the grasps and their half-turn twins; unreachable, not a halt
         choice = choose_grasp(
