@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lightgrasp.perception import grasp_clearance as gc
 from lightgrasp.perception import grasp_geometry as gg
 from lightgrasp.perception.grasp_setup import (
     HIDDEN_COS,
@@ -18,9 +19,6 @@ from lightgrasp.perception.grasp_setup import (
     MIN_PINCH_M,
     MIN_SLAB_POINTS,
     PAD_MARGIN_M,
-    PAD_REACH_FRACTION,
-    PALM_DEPTH_M,
-    RELEASE_MARGIN_M,
     SELF_MARGIN_M,
     TOP_BAND_M,
     Candidate,
@@ -222,7 +220,7 @@ class GraspSearch:
                 w_lo, w_hi = self._hidden_extent(W, top_w, top_z, c.R[:, 0])
             else:
                 w_lo, w_hi = float(W.min()), float(W.max())
-            raised = self._pad_limit(c, fr, w_lo, w_hi, d_tcp)
+            raised = gc.pad_limit(st, c.s, fr.S, fr.W, fr.D, (w_lo, w_hi), d_tcp)
             if raised is not None:  # the pads would land on a wider part below: pinch higher
                 if raised - front < MIN_PINCH_M:
                     return Evaluation(
@@ -252,7 +250,7 @@ class GraspSearch:
                 "width",
                 width=width,
             )
-        taper = self._taper(S, W, c.s)
+        taper = gc.taper(st, S, W, c.s)
         if taper > MAX_TAPER:
             return Evaluation(
                 c,
@@ -297,7 +295,9 @@ class GraspSearch:
                 "self",
                 width=width,
             )
-        clash = self._body_clash(c, fr, tcp, width)
+        clash = gc.body_clash(
+            st, c, fr.S, fr.WSD, self._obstacles_in(c.R) if st.ob_pts.size else None, tcp
+        )
         if clash:
             return Evaluation(c, False, f"{where}: {clash}", "self", width=width)
         hits = 0
@@ -332,81 +332,6 @@ class GraspSearch:
                 width=width,
             )
         return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
-
-    def _palm_box(self) -> tuple[np.ndarray, np.ndarray]:
-        """The gripper body behind the fingers as a box in the grasp frame (TCP origin)."""
-        st = self.setup
-        half = np.array([st.palm_half_w, st.palm_half_s, 0.0])
-        d_hi = -st.palm_setback
-        lo, hi = -half, half
-        lo[2], hi[2] = d_hi - PALM_DEPTH_M, d_hi
-        return lo, hi
-
-    def _body_clash(self, c: Candidate, fr: _Frame, tcp: np.ndarray, width: float) -> str:
-        """Why the gripper body or the opened fingers would hit the object or a
-        neighbour ("" when they do not): the body against the object's points at the
-        grasp and against the neighbours' on the way in; for a front grasp the fingers
-        opened fully (the release at the place) against the object's points."""
-        st = self.setup
-        lo, hi = self._palm_box()
-        local = tcp @ c.R  # the TCP in the grasp frame
-        own = gg.count_in_boxes(fr.WSD - local, [(lo, hi)])
-        if own >= MIN_OBSTACLE_HITS:
-            return f"the gripper body would hit the object ({own} points)"
-        if st.ob_pts.size:
-            swept = (lo - np.array([0.0, 0.0, st.sweep]), hi)
-            n = gg.count_in_boxes(self._obstacles_in(c.R) - local, [swept])
-            if n >= MIN_OBSTACLE_HITS:
-                return f"the gripper body would hit a neighbouring object ({n} points)"
-        if c.kind == "front":
-            m = RELEASE_MARGIN_M
-            boxes = gg.finger_boxes(
-                st.stroke,
-                st.stroke,
-                finger_width=st.fw,
-                finger_thickness=st.ft,
-                finger_depth=st.fd,
-                clearance=m,
-                sweep=st.sweep,
-            )
-            hw = st.fw / 2.0 + m
-            i0, i1 = np.searchsorted(fr.S, [c.s - hw, c.s + hw])
-            n = gg.count_in_boxes(fr.WSD[i0:i1] - local, boxes) if i1 > i0 else 0
-            if n >= MIN_OBSTACLE_HITS:
-                return f"the fully opened fingers would catch a part of the object ({n} points)"
-        return ""
-
-    def _pad_limit(
-        self, c: Candidate, fr: _Frame, w_lo: float, w_hi: float, d_tcp: float
-    ) -> float | None:
-        """Top grasps: the deepest TCP at which the pads, which reach half their length
-        past the planned fingertips, stay above the object's points beside the pinch
-        (a pouch's dome under its seam, a blister card under its bubble); None when
-        ``d_tcp`` is already clear."""
-        st = self.setup
-        m = SELF_MARGIN_M
-        hw = st.fw / 2.0 + m
-        i0, i1 = np.searchsorted(fr.S, [c.s - hw, c.s + hw])
-        if i1 <= i0:
-            return None
-        W, D = fr.W[i0:i1], fr.D[i0:i1]
-        w_mid, half = 0.5 * (w_lo + w_hi), 0.5 * (w_hi - w_lo)
-        off = np.abs(W - w_mid)
-        beside = (off >= half + m) & (off <= half + st.clearance + st.ft + m)
-        reach = PAD_REACH_FRACTION * st.fd + m
-        under = beside & (D > d_tcp - st.fd) & (D <= d_tcp + reach)
-        if np.count_nonzero(under) < MIN_OBSTACLE_HITS:
-            return None
-        return float(np.sort(D[under])[MIN_OBSTACLE_HITS - 1]) - reach
-
-    def _taper(self, S: np.ndarray, W: np.ndarray, s: float) -> float:
-        """Slope of the object's half-width across the pads (0: parallel sides); a chord
-        near the edge of a round outline has steep, slippery contacts."""
-        q = self.setup.fw / 4.0
-        a, b = W[S <= s - q], W[S >= s + q]
-        if a.size < MIN_SLAB_POINTS or b.size < MIN_SLAB_POINTS:
-            return 0.0
-        return abs(float(np.ptp(a) - np.ptp(b))) / 2.0 / (2.0 * q)
 
     def _camera_hits(self, R: np.ndarray, tcp: np.ndarray) -> int:
         """Obstacle points inside the wrist camera's box (enlarged by the clearance)."""
