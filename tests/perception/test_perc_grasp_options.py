@@ -84,3 +84,37 @@ def test_later_groups_are_searched_only_when_asked_for():
     groups = tuple(options)
     assert groups[0] is options.first and len(groups) >= 2
     assert tuple(options) == groups  # iterating again gives the same groups
+
+
+@pytest.mark.parametrize(
+    ("s_mm", "steep"), [(0.0, False), (8.0, False), (23.3, True), (30.0, True)]
+)
+def test_taper_of_a_round_outline(s_mm, steep):
+    """Pads on a chord of a 86.6 mm disc: near the diameter the sides are parallel, the
+    73 mm chord (23.3 mm off-centre) a lying ring slipped out of slopes ~33 deg."""
+    from types import SimpleNamespace
+
+    from lightgrasp.perception.grasp_clearance import taper
+    from lightgrasp.perception.grasp_setup import MAX_TAPER
+
+    st = SimpleNamespace(fw=GRIPPER.finger_width_mm / 1000.0)
+    r, s = 0.0433, s_mm / 1000.0
+    S = np.linspace(s - st.fw / 2, s + st.fw / 2, 200)
+    half = np.sqrt(np.clip(r**2 - S**2, 0.0, None))
+    S2, W2 = np.concatenate([S, S]), np.concatenate([half, -half])
+    assert (taper(st, S2, W2, s) > MAX_TAPER) == steep
+    box = np.full_like(S, 0.03)
+    assert taper(st, S2, np.concatenate([box, -box]), s) == pytest.approx(0.0)
+
+
+def test_pads_stay_above_a_blister_card():
+    """The pads reach half their length past the TCP: a bubble on a card is pinched high
+    enough that they do not land on the card."""
+    reach = GRIPPER.finger_depth_mm / 2000.0
+    card = Box((0.55, 0.0, Z0 + 0.00175), (0.12, 0.10, 0.0035))
+    bubble = Box((0.55, 0.0, Z0 + 0.0035 + 0.0175), (0.040, 0.030, 0.035))
+    args, kw = _scene([(1, card), (1, bubble)], bubble.center)
+    g = plan_grasp(*args, **kw)
+    assert g.approach[2] < -0.99
+    assert g.tcp2base[2, 3] - reach >= Z0 + 0.0035 + 0.002  # pad bottoms above the card
+    assert any("pinched" in n for n in g.notes)

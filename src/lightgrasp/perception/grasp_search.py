@@ -381,6 +381,9 @@ class GraspSearch:
             n_self = sum(e.failure == "self" for e in evs)
             if n_self:
                 parts.append(f"{n_self} would hit a wider part of the object")
+            n_taper = sum(e.failure == "taper" for e in evs)
+            if n_taper:
+                parts.append(f"{n_taper} on sides that slope under the pads")
             n_flat = sum(e.failure == "flat" for e in evs)
             if n_flat:
                 parts.append(f"{n_flat} too flat to pinch")
