@@ -80,7 +80,7 @@ def test_later_groups_are_searched_only_when_asked_for():
     butter = Box((0.55, 0.0, Z0 + 0.016), (0.070, 0.060, 0.032))
     args, kw = _scene([(1, butter)], butter.center)
     options = plan_grasp_options(*args, **kw)
-    assert len(options._done) == 1  # only the first group planned so far
+    assert options.planned == 1  # only the first group planned so far
     groups = tuple(options)
     assert groups[0] is options.first and len(groups) >= 2
     assert tuple(options) == groups  # iterating again gives the same groups

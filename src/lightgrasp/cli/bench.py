@@ -6,10 +6,14 @@ import argparse
 import json
 from pathlib import Path
 
+from lightgrasp.cli.executor_args import add_executor_args, executor_from_args
+from lightgrasp.cli.sweep import register_sweep
 from lightgrasp.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    from lightgrasp.pipelines import PIPELINES
+
     p = sub.add_parser(
         "bench",
         help="run the Level 1-3 pick-and-pack benchmark in simulation",
@@ -32,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--pipeline",
         default=None,
-        choices=("two-stage-crop", "two-stage-full", "one-stage", "detector+fallback"),
+        choices=PIPELINES,
         help="--perception model: which pipeline (default: task config perception.pipeline)",
     )
     p.add_argument(
@@ -87,7 +91,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_executor_args(p)
     p.set_defaults(func=run)
+    register_sweep(p)
 
 
 def parse_levels(text: str) -> tuple[int, ...]:
@@ -129,7 +135,10 @@ def run(args: argparse.Namespace) -> int:
             catalogue.get(name)  # unknown names -> InputError
         if len(levels) != 1:
             raise InputError("--items needs exactly one --level")
+    executor = executor_from_args(args)
     if args.faults is not None:
+        if executor.ray or executor.workers != 1:
+            raise InputError("--faults runs serially: drop --workers / --ray")
         return _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue)
     if args.perception is None:
         args.perception = "model"
@@ -159,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
         pipeline=args.pipeline,
         models_dir=args.models,
         save_frames=args.save_frames,
+        executor=executor,
     )
     data = run_benchmark(
         opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue
@@ -207,8 +217,10 @@ def _print_summary(data: dict, out: Path) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from lightgrasp.bench.report import format_interval, format_success
+
     table = Table(title="lightgrasp benchmark")
-    for col in ("level", "item", "success", "mean exec time (ms)", "failures"):
+    for col in ("level", "item", "success", "95% CI", "mean exec time (ms)", "failures"):
         table.add_column(col)
     for lv, level in sorted(data.get("levels", {}).items()):
         for name, item in level.get("items", {}).items():
@@ -218,12 +230,14 @@ def _print_summary(data: dict, out: Path) -> None:
             table.add_row(
                 str(lv),
                 name,
-                f"{s.get('successes', 0)}/{s.get('attempts', 0)}",
+                format_success(s.get("successes", 0), s.get("attempts", 0), interval=False),
+                format_interval(s.get("success_ci95")),
                 "-" if t is None else f"{t * 1000:.1f}",
                 fails,
             )
         ls = level.get("summary", {})
-        table.add_row(str(lv), "[b]all[/b]", f"{ls.get('success_rate', 0) * 100:.0f} %", "", "")
+        rate = format_success(ls.get("successes", 0), ls.get("attempts", 0), interval=False)
+        table.add_row(str(lv), "[b]all[/b]", rate, format_interval(ls.get("success_ci95")), "", "")
     Console().print(table)
     print(f"results written to {out}/results.json, results.md, results.csv")
 

@@ -23,7 +23,7 @@ from lightgrasp.errors import InputError
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
 
     p = subparsers.add_parser(
         "evaluate",
@@ -68,8 +68,12 @@ def _emit_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     from lightgrasp.bench.progress import progress_bar
+    from lightgrasp.config import load_robot_config
+    from lightgrasp.config.task import load_task_config
     from lightgrasp.data.evaluate import evaluate_masks
-    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PerceptionPipeline, PipelineConfig
+    from lightgrasp.perception.pipeline import PerceptionPipeline
+    from lightgrasp.perception.settings import pipeline_config
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, check_pipeline
 
     if not args.data.is_dir():
         raise InputError(f"--data {args.data} is not a folder")
@@ -79,11 +83,13 @@ def run(args: argparse.Namespace) -> int:
         return _run_boxes(args)
     results: dict[str, Any] = {}
     for name in args.pipeline or [DEFAULT_PIPELINE]:
-        if name == "one-stage" and args.prompt == "gt":
-            raise InputError("the one-stage pipeline has no prompt: use --prompt detector")
-        pipe = PerceptionPipeline.from_config(
-            PipelineConfig(pipeline=name, models_dir=args.models, threads=args.threads)
-        )
+        if not check_pipeline(name).promptable and args.prompt == "gt":
+            raise InputError(f"the {name} pipeline has no prompt: use --prompt detector")
+        cfg = pipeline_config(
+            load_task_config(), load_robot_config(), pipeline=name, models_dir=args.models,
+            threads=args.threads,
+        )  # fmt: skip
+        pipe = PerceptionPipeline.from_config(cfg)
         with progress_bar(_frames(args), f"evaluate {name}", enabled=not args.quiet) as bar:
             summary, _ = evaluate_masks(
                 pipe, args.data, args.split, args.prompt, limit=args.limit,

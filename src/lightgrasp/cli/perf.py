@@ -47,7 +47,7 @@ TARGET_RSS_MB = 400.0
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.perception.pipeline import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
 
     p = subparsers.add_parser(
         "perf",
@@ -57,7 +57,12 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--frames", type=int, default=50, help="timed runs (default 50, >= 1)")
     p.add_argument("--warmup", type=int, default=3, help="untimed runs first (default 3)")
-    p.add_argument("--pipeline", choices=PIPELINES, default=DEFAULT_PIPELINE)
+    p.add_argument(
+        "--pipeline",
+        choices=PIPELINES,
+        default=DEFAULT_PIPELINE,
+        help=f"a registered pipeline (default {DEFAULT_PIPELINE}; docs/perception.md)",
+    )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--seed", type=int, default=0, help="scene seed of the frames")
@@ -79,10 +84,10 @@ def render_frames(path: Path, seed: int) -> None:
     from lightgrasp.config.robot import load_robot_config
     from lightgrasp.config.task import load_task_config
     from lightgrasp.config.world import load_world_config
-    from lightgrasp.geometry import invert, transform_points
-    from lightgrasp.kinematics import arm_from_config, mobile2world
+    from lightgrasp.errors import LightgraspError
+    from lightgrasp.kinematics import arm_from_config
     from lightgrasp.sim import SimWorld, make_scene
-    from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
+    from lightgrasp.task.geometry import aligned_near_view
     from lightgrasp.task.site import site_from_world
 
     rc, tc, wc, cat = (
@@ -91,42 +96,30 @@ def render_frames(path: Path, seed: int) -> None:
         load_world_config(),
         load_item_catalogue(),
     )
-    site, arm_model, a = site_from_world(wc), arm_from_config(rc.arm), tc.alignment
+    site, arm_model = site_from_world(wc), arm_from_config(rc.arm)
     keys = ("rgb", "depth", "cam2base", "K", "item", "gt", "gt_target")
     out: dict[str, list[Any]] = {k: [] for k in keys}
     for level in (1, 2, 3):
         scene = make_scene(level, seed, cat, wc)
         with SimWorld(rc, wc, cat, scene, q_init=site.observe_q_array) as w:
-            log = EventLog(clock=lambda: 0.0)
-            task = PickAndPlace(
-                arm=GatedArm(w.arm, rc, arm_model, log),
-                gripper=w.gripper,
-                base=w.base,
-                camera=w.camera,
-                perceiver=OraclePerceiver(),
-                robot_cfg=rc,
-                arm_model=arm_model,
-                task_cfg=tc,
-                site=site,
-                log=log,
-            )
             views: list[tuple[np.ndarray | None, str]] = [(None, n) for n in scene.names()[:1]]
             views += [(np.zeros(1), n) for n in scene.names()[:3]]
             for near, name in views:
                 if near is not None:
                     lo, hi = w.item_bounds(name)
-                    P_world = 0.5 * (lo + hi)
-                    goal = task._base_goal_for(P_world, site.shelf_yaw, a.designed_x_m, 0.0)
-                    arm2world = mobile2world(goal) @ task._mobile2arm
-                    P_base = transform_points(invert(arm2world), P_world)
-                    P_exp = np.array([a.designed_x_m, a.designed_y_m, P_base[2]])
-                    try:
-                        q = task._ik(task.near_view_tcp(P_exp), site.observe_q_array)
-                    except Exception:  # no near view of this item: skip it
+                    try:  # the task's aligned near view of the item
+                        view = aligned_near_view(
+                            0.5 * (lo + hi),
+                            shelf_yaw=site.shelf_yaw,
+                            alignment=tc.alignment,
+                            robot_cfg=rc,
+                            model=arm_model,
+                            q_near=site.observe_q_array,
+                            dy=0.0,
+                        )
+                    except LightgraspError:  # no near view of this item: skip it
                         continue
-                    w.data.qpos[w.base_qadr] = (goal.x, goal.y, goal.yaw)
-                    w.data.qpos[w.arm_qadr] = q
-                    w.refresh()
+                    w.set_robot_pose(view.base, view.q)
                 f = w.camera.capture("left")
                 gt = f.ground_truth
                 ids = [k for k, v in gt.names.items() if v == name] if gt else []
@@ -181,7 +174,7 @@ def _time_frame(pipe: Any, fr: dict[str, Any], robot: Any) -> tuple[dict[str, fl
     res = pipe.run(fr["rgb"], fr["item"], depth=fr["depth"])
     t = dict(res.timings_s)
     used = {"detected": res.target is not None, "model_mask": res.mask is not None}
-    if res.target is None and pipe.pipeline != "one-stage" and gt_mask.any():
+    if res.target is None and pipe.promptable and gt_mask.any():
         ys, xs = np.nonzero(gt_mask)
         box = (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
         seg = pipe.segment(fr["rgb"], box, depth=fr["depth"])
@@ -226,15 +219,20 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
 
     from lightgrasp.bench.hardware import hardware_report
     from lightgrasp.config import load_robot_config
+    from lightgrasp.config.task import load_task_config
     from lightgrasp.geometry import CameraIntrinsics
-    from lightgrasp.perception.pipeline import PerceptionPipeline, PipelineConfig
+    from lightgrasp.perception.pipeline import PerceptionPipeline
+    from lightgrasp.perception.settings import pipeline_config
 
     if args.frames < 1 or args.warmup < 0 or args.threads < 1:
         raise InputError("--frames and --threads must be >= 1, --warmup >= 0")
-    cfg = PipelineConfig(pipeline=args.pipeline, models_dir=args.models, threads=args.threads)
+    robot = load_robot_config()
+    cfg = pipeline_config(
+        load_task_config(), robot, pipeline=args.pipeline, models_dir=args.models,
+        threads=args.threads,
+    )  # fmt: skip
     pipe = PerceptionPipeline.from_config(cfg)
     data = load_frames(args.seed, args.cache)
-    robot = load_robot_config()
     frames = []
     for i in range(len(data["item"])):
         fx, fy, cx, cy, w, h = data["K"][i]

@@ -21,7 +21,8 @@ import numpy as np
 import yaml
 
 from lightgrasp.config.item_families import BUILDERS, FAMILIES, LEVEL_FAMILIES, Drawn
-from lightgrasp.config.items import ItemCatalogue, _matrix_from_rpy, item_catalogue_from_dict
+from lightgrasp.config.items import ItemCatalogue, item_catalogue_from_dict
+from lightgrasp.config.shapes import _matrix_from_rpy
 from lightgrasp.errors import InputError
 
 #: The paper's benchmark sizes per level (6, 5 and 5 items): the default split.

@@ -8,10 +8,9 @@ the task's two views and renders with the task's own camera (``world.camera.rend
 
 - far view: the base at the start pose (~1.5 m from the shelf) and the arm in the
   observe configuration, both jittered;
-- near view: the base aligned as the task aligns it (``PickAndPlace._base_goal_for`` at
-  ``alignment.designed_x_m``) in front of a random row item, the arm in the task's
-  near-view pose (``PickAndPlace.near_view_tcp`` solved by ``PickAndPlace._ik``), then
-  the base landing error and joint jitter.
+- near view: the base aligned as the task aligns it, in front of a random row item, and
+  the arm in the task's near-view pose (``lightgrasp.task.geometry.aligned_near_view``),
+  then the base landing error and joint jitter.
 
 Every random draw of a frame comes from ``default_rng([frame_seed, 1])`` in a fixed
 order and every model array it touches is reset first, so a frame's bytes depend on its
@@ -82,8 +81,6 @@ class FrameRenderer:
         import mujoco
 
         from lightgrasp.kinematics import arm_from_config
-        from lightgrasp.sim import PlacedItem, SceneSpec, SimWorld
-        from lightgrasp.task import EventLog, GatedArm, OraclePerceiver, PickAndPlace
         from lightgrasp.task.site import site_from_world
 
         self._mj = mujoco
@@ -96,33 +93,13 @@ class FrameRenderer:
         if clash:
             raise LightgraspError(f"distractor names clash with the catalogue: {sorted(clash)}")
         self.every = ItemCatalogue(catalogue.items + cfg.distractors.items)
-        self._parked = {name: (PARK_X, 1.5 * k, 1.0) for k, name in enumerate(self.every.names())}
-        parked = tuple(
-            PlacedItem(n, "upright", self._parked[n], (1.0, 0.0, 0.0, 0.0), 0.0, (0, 0, 0, 0))
-            for n in self.every.names()
-        )
-        scene = SceneSpec(0, 0, parked, world_cfg.shelf.grasp_board_top)
-        self.world = SimWorld(robot_cfg, world_cfg, self.every, scene, settle_s=0.0)
-        w = self.world
+        self.world = w = self._parked_world(robot_cfg, world_cfg)
         m = w.model
         self.size = (w.camera.width, w.camera.height)
         self.out_size = tuple(out_size) if out_size is not None else self.size
         self.site = site_from_world(world_cfg)
-        arm_model = arm_from_config(robot_cfg.arm)
-        log = EventLog(clock=lambda: 0.0)
-        # The task itself, only for its view geometry (nothing is commanded through it).
-        self.task = PickAndPlace(
-            arm=GatedArm(w.arm, robot_cfg, arm_model, log),
-            gripper=w.gripper,
-            base=w.base,
-            camera=w.camera,
-            perceiver=OraclePerceiver(),
-            robot_cfg=robot_cfg,
-            arm_model=arm_model,
-            task_cfg=task_cfg,
-            site=self.site,
-            log=log,
-        )
+        self.robot_cfg = robot_cfg
+        self.arm_model = arm_from_config(robot_cfg.arm)
         self.alignment = task_cfg.alignment
         objects = {n: np.flatnonzero(w.geom_item == k) for k, n in enumerate(self.every.names())}
         self._object_geoms = objects
@@ -139,6 +116,23 @@ class FrameRenderer:
         )
         self._geom_group = m.geom_group.copy()
         self._cam_fovy = m.cam_fovy.copy()
+        self._open_iso_renderer()
+
+    def _parked_world(self, robot_cfg: RobotConfig, world_cfg: WorldConfig) -> Any:
+        """One world holding every catalogue item and distractor, parked behind the robot."""
+        from lightgrasp.sim import PlacedItem, SceneSpec, SimWorld
+
+        self._parked = {name: (PARK_X, 1.5 * k, 1.0) for k, name in enumerate(self.every.names())}
+        parked = tuple(
+            PlacedItem(n, "upright", self._parked[n], (1.0, 0.0, 0.0, 0.0), 0.0, (0, 0, 0, 0))
+            for n in self.every.names()
+        )
+        scene = SceneSpec(0, 0, parked, world_cfg.shelf.grasp_board_top)
+        return SimWorld(robot_cfg, world_cfg, self.every, scene, settle_s=0.0)
+
+    def _open_iso_renderer(self) -> None:
+        """The padded renderer that draws objects alone, warmed up."""
+        mujoco, m = self._mj, self.world.model
         W, H = self.size
         self._pad = (W // 4, H // 2)
         self._iso = mujoco.Renderer(m, H + 2 * self._pad[1], W + 2 * self._pad[0])
@@ -150,7 +144,7 @@ class FrameRenderer:
         # Warm-up: the first render of a GL context differs from later ones in the last
         # bit of a few pixels (lazy GL state in Mesa's llvmpipe).
         for side in ("left", "right"):
-            w.camera.render(side)
+            self.world.camera.render(side)
             self._full_pixels(side, [self.class_names[0]])
 
     def close(self) -> None:
@@ -286,23 +280,23 @@ class FrameRenderer:
         self, name: str, e_target: np.ndarray, e_dist: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """The task's aligned near view of ``name`` (base pose, arm joints)."""
-        from lightgrasp.geometry import invert, transform_points
-        from lightgrasp.kinematics import mobile2world
+        from lightgrasp.task.geometry import aligned_near_view
 
         lo, hi = self.world.item_bounds(name)
-        P_world = 0.5 * (lo + hi) + e_target
-        a = self.alignment
-        goal = self.task._base_goal_for(
-            P_world, self.site.shelf_yaw, a.designed_x_m + e_dist, a.designed_y_m
-        )
-        arm2world = mobile2world(goal) @ self.task._mobile2arm
-        P_base = transform_points(invert(arm2world), P_world)
-        P_expected = np.array([a.designed_x_m, a.designed_y_m, P_base[2]])
         try:
-            q = self.task._ik(self.task.near_view_tcp(P_expected), self.site.observe_q_array)
-        except Exception as exc:  # TaskFault / DepthError: treat as "no near view"
+            view = aligned_near_view(
+                0.5 * (lo + hi) + e_target,
+                shelf_yaw=self.site.shelf_yaw,
+                alignment=self.alignment,
+                robot_cfg=self.robot_cfg,
+                model=self.arm_model,
+                q_near=self.site.observe_q_array,
+                dx=e_dist,
+            )
+        except LightgraspError as exc:  # no joint solution: treat as "no near view"
             raise LightgraspError(f"no near view of {name}: {exc}") from None
-        return np.array([goal.x, goal.y, goal.yaw]), q
+        g = view.base
+        return np.array([g.x, g.y, g.yaw]), view.q
 
     def _full_pixels(self, side: str, names: list[str]) -> dict[str, int]:
         """Pixels each object covers alone, on a canvas padded beyond the frame."""

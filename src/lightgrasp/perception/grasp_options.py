@@ -67,19 +67,24 @@ class GraspOptions:
     def __init__(self, first: tuple[Grasp, ...], rest: Iterator[tuple[Grasp, ...]]) -> None:
         self.first = first
         self._rest = rest
-        self._done: list[tuple[Grasp, ...]] = [first]
+        self._planned: list[tuple[Grasp, ...]] = [first]
+
+    @property
+    def planned(self) -> int:
+        """How many groups have been planned so far (later ones are planned on demand)."""
+        return len(self._planned)
 
     def __iter__(self) -> Iterator[tuple[Grasp, ...]]:
         i = 0
         while True:
-            if i < len(self._done):
-                yield self._done[i]
+            if i < len(self._planned):
+                yield self._planned[i]
                 i += 1
                 continue
             nxt = next(self._rest, None)
             if nxt is None:
                 return
-            self._done.append(nxt)
+            self._planned.append(nxt)
 
 
 def plan_grasp_options(
