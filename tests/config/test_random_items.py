@@ -116,3 +116,13 @@ def test_family_of_names():
 def test_bad_input(kwargs, match):
     with pytest.raises(InputError, match=match):
         random_catalogue(**kwargs)
+
+
+def test_a_drawn_catalogue_survives_pickling_for_the_bench_workers() -> None:
+    """bench --workers / --ray send the catalogue to spawned processes by pickle."""
+    import pickle
+
+    rc = random_catalogue(5, 8)
+    back = pickle.loads(pickle.dumps(rc.catalogue))
+    assert back == rc.catalogue
+    assert [i.name for i in back.items] == [i.name for i in rc.catalogue.items]

@@ -53,11 +53,11 @@ def _rate(successes: int, attempts: int) -> str:
 
 
 def families_markdown(summary: dict[str, Any], levels: Iterable[int]) -> str:
-    levels = [str(lv) for lv in levels]
-    head = "| Family | " + " | ".join(f"L{lv}" for lv in levels) + " | All | Failures |"
-    lines = ["# Results per item family", "", head, "|" + " --- |" * (len(levels) + 3)]
+    names = [str(lv) for lv in levels]
+    head = "| Family | " + " | ".join(f"L{lv}" for lv in names) + " | All | Failures |"
+    lines = ["# Results per item family", "", head, "|" + " --- |" * (len(names) + 3)]
     for name, f in summary["families"].items():
-        cells = [_rate(**f["levels"].get(lv, {"successes": 0, "attempts": 0})) for lv in levels]
+        cells = [_rate(**f["levels"].get(lv, {"successes": 0, "attempts": 0})) for lv in names]
         fails = ", ".join(f"{k} x{v}" for k, v in f["outcomes"].items() if k != "delivered")
         row = [name, *cells, _rate(f["successes"], f["attempts"]), fails or "-"]
         lines.append("| " + " | ".join(row) + " |")
