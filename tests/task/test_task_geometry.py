@@ -59,6 +59,12 @@ def test_ik_near_round_trips_and_stays_near(robot, model) -> None:
         assert np.max(np.abs(q - q_true)) < 0.1
 
 
+@pytest.mark.parametrize("q", [np.zeros(5), np.array([0, 0, np.inf, 0, 0, 0])])
+def test_checked_joints_rejects_readings_that_are_not_six_finite_numbers(q) -> None:
+    with pytest.raises(ValueRangeError, match="joint readings out of range"):
+        geo.checked_joints(q)
+
+
 def test_ik_near_rejects_bad_readings_far_poses_and_big_jumps(robot, model) -> None:
     q0 = np.radians([0, -100, -110, -60, 90, 180])
     tcp = forward(q0, model) @ flange2tcp(robot)
@@ -125,6 +131,7 @@ def test_motion_poses(configs) -> None:
     assert carry[2, 3] <= env.z[1]
     back = geo.back_off_pose(grasp, approach, False, m)
     assert back[2, 3] == pytest.approx(0.2 + m.return_rise_m)
+    assert m.return_rise_m == 0.0  # straight back: a rise would lift a lip over a finger
     clear = geo.clear_pose(back, 0.0, robot, m)
     assert clear[2, 3] == pytest.approx(min(max(back[2, 3], m.return_clearance_m), env.z[1]))
     assert geo.clear_pose(back, -0.5, robot, m)[2, 3] == back[2, 3]  # already clear

@@ -198,3 +198,30 @@ def test_operator_stop_mid_move_keeps_the_halts_outcome() -> None:
 )
 def test_refusals_are_typed(refusal, outcome) -> None:
     assert refusal.outcome is outcome
+
+
+class NanJointsWhilePlanning:
+    """The gated arm, but its joint readings are NaN while the task plans a grasp."""
+
+    def __init__(self, arm: GatedArm, log: EventLog) -> None:
+        self._arm, self._log = arm, log
+
+    def __getattr__(self, name):
+        return getattr(self._arm, name)
+
+    def joint_positions(self) -> np.ndarray:
+        states = self._log.of_kind("state")
+        if states and states[-1]["state"] == "plan_grasp":
+            return np.full(6, np.nan)
+        return self._arm.joint_positions()
+
+
+def test_bad_joint_readings_while_planning_are_a_value_fault_not_unreachable(make_rig) -> None:
+    rig = make_rig(items=("soup_can",))
+    task = _task_on(rig, arm=NanJointsWhilePlanning(rig.task.arm, rig.log))
+    res = task.run_item("soup_can")
+    assert res.outcome is Outcome.CRITICAL_ERROR, res.reason
+    assert "joint readings out of range" in res.reason
+    faults = rig.log.of_kind("value_fault")
+    assert len(faults) == task.cfg.retries.value_retries + 1  # retried, then given up
+    assert not rig.log.of_kind("grasp")  # no grasp was chosen from bad readings

@@ -77,7 +77,11 @@ class MotionConfig:
         0.6, ge=0.0, le=5.0, description="above-slot height, x pregrasp_distance_m"
     )
     return_rise_m: Num = Field(
-        0.02, ge=0.0, le=0.5, description="a front grasp's back-off also rises this much"
+        0.0,
+        ge=0.0,
+        le=0.5,
+        description="a front grasp's back-off also rises this much (0: straight back, "
+        "a rise would lift a handle or lip over a finger)",
     )
     reposition_step_m: Num = Field(0.15, ge=0.0, le=1.0, description="sideways detection retry")
     min_depth_pixels: Int = Field(

@@ -10,9 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lightgrasp.perception import grasp_clearance as gc
 from lightgrasp.perception import grasp_geometry as gg
 from lightgrasp.perception.grasp_setup import (
     HIDDEN_COS,
+    MAX_TAPER,
     MIN_OBSTACLE_HITS,
     MIN_PINCH_M,
     MIN_SLAB_POINTS,
@@ -180,10 +182,10 @@ class GraspSearch:
         st, fr = self.setup, self.frame(c.R)
         where = f"{c.strategy} ({c.kind}, {c.offset * 1000:+.0f} mm)"
         i0, i1 = np.searchsorted(fr.S, [c.s - st.fw / 2.0, c.s + st.fw / 2.0])
-        W, D, Z = fr.W[i0:i1], fr.D[i0:i1], fr.Z[i0:i1]
+        W, D, Z, S = fr.W[i0:i1], fr.D[i0:i1], fr.Z[i0:i1], fr.S[i0:i1]
         if c.segment is not None:
             sel = (W >= c.segment[0] - 1e-9) & (W <= c.segment[1] + 1e-9)
-            W, D, Z = W[sel], D[sel], Z[sel]
+            W, D, Z, S = W[sel], D[sel], Z[sel], S[sel]
         if W.size < MIN_SLAB_POINTS:
             return Evaluation(
                 c, False, f"{where}: too few depth points under the fingers", "points"
@@ -208,7 +210,8 @@ class GraspSearch:
             front, d_tcp = -local_top, -local_top + depth_in
             band = Z >= local_top - TOP_BAND_M
             top_w, top_z = W[band], Z[band]
-            W = W[D <= d_tcp + 1e-9]
+            reach = D <= d_tcp + 1e-9
+            W, S = W[reach], S[reach]
             if W.size < MIN_SLAB_POINTS:
                 return Evaluation(
                     c, False, f"{where}: too few points within finger reach", "points"
@@ -217,6 +220,14 @@ class GraspSearch:
                 w_lo, w_hi = self._hidden_extent(W, top_w, top_z, c.R[:, 0])
             else:
                 w_lo, w_hi = float(W.min()), float(W.max())
+            raised = gc.pad_limit(st, c.s, fr.S, fr.W, fr.D, (w_lo, w_hi), d_tcp)
+            if raised is not None:  # the pads would land on a wider part below: pinch higher
+                if raised - front < MIN_PINCH_M:
+                    return Evaluation(
+                        c, False, f"{where}: the pads would land on a wider part below", "self"
+                    )
+                notes.append(f"pinched {(d_tcp - raised) * 1000:.0f} mm higher: pads clear")
+                d_tcp = raised
         else:
             w_lo, w_hi = float(W.min()), float(W.max())
             front = float(D.min())
@@ -237,6 +248,16 @@ class GraspSearch:
                 False,
                 f"{where}: {width * 1000:.1f} mm wide > {st.max_width * 1000:.1f} mm",
                 "width",
+                width=width,
+            )
+        taper = gc.taper(st, S, W, c.s)
+        if taper > MAX_TAPER:
+            return Evaluation(
+                c,
+                False,
+                f"{where}: the sides slope {np.degrees(np.arctan(taper)):.0f} deg under the "
+                "pads (a chord of a round outline slips out)",
+                "taper",
                 width=width,
             )
         w_mid = 0.5 * (w_lo + w_hi)
@@ -274,6 +295,11 @@ class GraspSearch:
                 "self",
                 width=width,
             )
+        clash = gc.body_clash(
+            st, c, fr.S, fr.WSD, self._obstacles_in(c.R) if st.ob_pts.size else None, tcp
+        )
+        if clash:
+            return Evaluation(c, False, f"{where}: {clash}", "self", width=width)
         hits = 0
         if st.ob_pts.size:
             ob = self._obstacles_in(c.R)  # sorted by S: slice the finger boxes' S range
@@ -359,6 +385,9 @@ class GraspSearch:
             n_self = sum(e.failure == "self" for e in evs)
             if n_self:
                 parts.append(f"{n_self} would hit a wider part of the object")
+            n_taper = sum(e.failure == "taper" for e in evs)
+            if n_taper:
+                parts.append(f"{n_taper} on sides that slope under the pads")
             n_flat = sum(e.failure == "flat" for e in evs)
             if n_flat:
                 parts.append(f"{n_flat} too flat to pinch")

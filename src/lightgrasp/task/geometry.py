@@ -89,6 +89,15 @@ def near_view_tcp(P_base: np.ndarray, robot_cfg: RobotConfig, distance_m: float)
     return make_transform(R_tool, flange_pos) @ flange2tcp(robot_cfg)
 
 
+def checked_joints(q: np.ndarray) -> np.ndarray:
+    """``q`` as six finite floats; anything else is a joint reading out of range
+    (:class:`ValueRangeError`: a sensor fault, retried, unlike a pose out of reach)."""
+    q = np.asarray(q, dtype=float)
+    if q.shape != (6,) or not np.all(np.isfinite(q)):
+        raise ValueRangeError(f"joint readings out of range: {q!r}")
+    return q
+
+
 def ik_near(
     tcp2base: np.ndarray, q_near: np.ndarray, robot_cfg: RobotConfig, model: ArmModel
 ) -> np.ndarray:
@@ -98,9 +107,7 @@ def ik_near(
     ``arm.max_joint_jump`` from it; :class:`UnreachableError` when there is none.
     """
     flange2base = tcp2base @ invert(flange2tcp(robot_cfg))
-    q_near = np.asarray(q_near, dtype=float)
-    if q_near.shape != (6,) or not np.all(np.isfinite(q_near)):
-        raise ValueRangeError(f"joint readings out of range: {q_near!r}")
+    q_near = checked_joints(q_near)
     try:
         q = inverse(flange2base, q_near, model)
     except NoSolutionError as exc:

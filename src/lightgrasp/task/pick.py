@@ -23,13 +23,14 @@ from lightgrasp.config.task import TaskConfig
 from lightgrasp.errors import DepthError, InputError, PerceptionError
 from lightgrasp.geometry import invert, matrix_to_pose, rot_z, transform_points
 from lightgrasp.hardware.protocols import Camera, Gripper, HardwareError, MobileBase
-from lightgrasp.kinematics import ArmModel, OutOfEnvelopeError, check_envelope
+from lightgrasp.kinematics import ArmModel, OutOfEnvelopeError, check_envelope, flange2tcp
 from lightgrasp.perception import Grasp
 from lightgrasp.task import geometry as geo
 from lightgrasp.task import sensing
 from lightgrasp.task.attempt import Attempt, AttemptResult, Detection, need
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
+from lightgrasp.task.grasp_choice import choose_grasp
 from lightgrasp.task.halt import HaltSwitch
 from lightgrasp.task.machine import FIRST, HALTING, TABLE, StateSpec
 from lightgrasp.task.moves import Moves
@@ -240,15 +241,27 @@ class PickAndPlace:
         return State.PLAN_GRASP
 
     def _plan_grasp(self, at: Attempt) -> Step:
-        """Plan the grasp, check it against the sensor range, the envelope and the IK."""
+        """Plan the grasps, check the grasp point against the sensor range, then pick the
+        first grasp (or its half-turn twin) the arm reaches from here (q-near,
+        :func:`choose_grasp`): a planning limit is unreachable, never a halt."""
         near, result = need(at.near, "near detection"), at.result
         t0 = time.perf_counter()
-        grasp = sensing.plan(
+        options = sensing.plan(
             near, robot_cfg=self.robot, task_cfg=self.cfg, camera_box=self._camera_box
         )
         result.exec_time_s = (time.perf_counter() - t0) + near.time_s
         result.perception_times_s.append(result.exec_time_s)
-        result.grasp = at.grasp = grasp
+        result.grasp = options.first[0]
+        sensing.check_grasp_values(near, result.grasp, self.robot)  # one point for all
+        choice = choose_grasp(
+            options,
+            geo.checked_joints(self.arm.joint_positions()),
+            model=self.model,
+            flange2tcp=flange2tcp(self.robot),
+            envelope=self.robot.envelope,
+            max_joint_jump=self.robot.arm.max_joint_jump,
+        )
+        grasp = result.grasp = at.grasp = choice.grasp
         self.log.add(
             "grasp",
             item=at.item,
@@ -258,15 +271,12 @@ class PickAndPlace:
             width_m=grasp.object_width_m,
             opening_m=grasp.opening_width_m,
             exec_time_s=result.exec_time_s,
+            half_turn=choice.twin,
+            option=choice.group,
+            joint_jump_deg=float(np.degrees(choice.jump_rad)),
+            tried=list(choice.tried),
         )
-        sensing.check_grasp_values(near, grasp, self.robot)
-        for name, pose in (("grasp", grasp.tcp2base), ("pre-grasp", grasp.pregrasp_tcp2base)):
-            try:
-                check_envelope(pose[:3, 3], self.robot.envelope)
-            except OutOfEnvelopeError as exc:
-                raise TaskFault(Outcome.UNREACHABLE, f"{name}: {exc}") from exc
-        at.q_pregrasp = self.moves.ik(grasp.pregrasp_tcp2base, self.arm.joint_positions())
-        self.moves.ik(grasp.tcp2base, at.q_pregrasp)  # reachable before anything moves
+        at.q_pregrasp = choice.q_pre
         return State.APPROACH
 
     def _approach(self, at: Attempt) -> Step:

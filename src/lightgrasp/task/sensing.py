@@ -13,7 +13,8 @@ from lightgrasp.config.task import TaskConfig
 from lightgrasp.errors import DepthError, NoGraspError
 from lightgrasp.geometry import invert, transform_points
 from lightgrasp.hardware.protocols import Camera, CameraUnavailableError
-from lightgrasp.perception import Grasp, estimate_pose, object_points, plan_grasp
+from lightgrasp.perception import Grasp, estimate_pose, object_points
+from lightgrasp.perception.grasp_options import GraspOptions, plan_grasp_options
 from lightgrasp.task.attempt import Capture, Detection
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
@@ -91,12 +92,13 @@ def plan(
     robot_cfg: RobotConfig,
     task_cfg: TaskConfig,
     camera_box: tuple[np.ndarray, np.ndarray],
-) -> Grasp:
-    """The width-aware grasp on the near detection; no feasible grasp -> unreachable."""
+) -> GraspOptions:
+    """The width-aware grasps on the near detection, in order of preference, each with
+    its half-turn twin (:func:`plan_grasp_options`); no feasible grasp -> unreachable."""
     f, obs = near.frame, near.observation
     lo, hi = robot_cfg.camera.depth_range_m
     try:
-        return plan_grasp(
+        return plan_grasp_options(
             obs.mask,
             f.depth,
             f.intrinsics,
