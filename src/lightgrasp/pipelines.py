@@ -42,8 +42,9 @@ MODEL_FILES = {
     "one-stage": "yolo11n_grocery_seg_items.onnx",
 }
 
-#: Numeric precision -> suffix before ``.onnx`` of every model file of a pipeline.
-PRECISIONS = {"fp32": ""}
+#: Numeric precision -> suffix before ``.onnx`` of every model file of a pipeline
+#: (``int8``: onnxruntime static quantization, ``lightgrasp quantize``; docs/perception.md).
+PRECISIONS = {"fp32": "", "int8": "_int8"}
 
 ROLE_NAMES = ("detector", "segmenter", "one-stage")
 

@@ -12,7 +12,7 @@ from lightgrasp.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from lightgrasp.pipelines import PIPELINES
+    from lightgrasp.pipelines import PIPELINES, PRECISIONS
 
     p = sub.add_parser(
         "bench",
@@ -42,6 +42,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--models", type=Path, default=None, help="directory of the ONNX models (default models/)"
     )
+    p.add_argument(
+        "--precision", choices=PRECISIONS, default=None,
+        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md); "
+        "default: task config perception.precision",
+    )  # fmt: skip
     p.add_argument(
         "--items", default=None, help="comma-separated subset of the level's items (default: all)"
     )
@@ -116,6 +121,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--power-watts must be > 0, got {args.power_watts}")
     robot_cfg = load_robot_config(args.config)
     task_cfg = load_task_config(args.task_config)
+    if args.precision is not None:
+        perception = task_cfg.perception.model_copy(update={"precision": args.precision})
+        task_cfg = task_cfg.model_copy(update={"perception": perception})
     world_cfg = load_world_config(args.world)
     catalogue = load_item_catalogue(args.catalogue)
     items = None
@@ -137,7 +145,11 @@ def run(args: argparse.Namespace) -> int:
         from lightgrasp.perception.models.files import require_models
 
         try:
-            require_models(args.pipeline or task_cfg.perception.pipeline, args.models)
+            require_models(
+                args.pipeline or task_cfg.perception.pipeline,
+                args.models,
+                precision=task_cfg.perception.precision,
+            )
         except ModelNotInstalledError as exc:
             raise ModelNotInstalledError(
                 f"--perception model: no perception model is installed: {exc}; "

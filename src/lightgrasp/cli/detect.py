@@ -32,7 +32,7 @@ BOX_COLOURS = ((0, 200, 255), (255, 128, 0), (0, 255, 0), (255, 0, 255), (0, 128
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISIONS
 
     models = "\n".join(
         f"  {s.name}: " + ", ".join(f"{r.role} {' or '.join(r.files)}" for r in s.roles)
@@ -60,6 +60,10 @@ def register(subparsers: Any) -> None:
         help=f"a registered pipeline (default {DEFAULT_PIPELINE}; docs/perception.md)",
     )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
+    p.add_argument(
+        "--precision", choices=PRECISIONS, default="fp32",
+        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md) (default fp32)",
+    )  # fmt: skip
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--confidence", type=float, default=0.7, help="detector threshold (0.7)")
     p.add_argument(
@@ -220,7 +224,8 @@ def run(args: argparse.Namespace) -> int:
     lo, hi = robot.camera.depth_range_m
     cfg = PipelineConfig(
         pipeline=args.pipeline, models_dir=args.models, threads=args.threads,
-        detector_confidence=args.confidence, segmenter_confidence=args.segmenter_confidence,
+        precision=args.precision, detector_confidence=args.confidence,
+        segmenter_confidence=args.segmenter_confidence,
         min_depth=lo, max_depth=hi,
     )  # fmt: skip
     pipe = PerceptionPipeline.from_config(cfg)

@@ -23,7 +23,7 @@ from lightgrasp.errors import InputError
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISIONS
 
     p = subparsers.add_parser(
         "evaluate",
@@ -42,6 +42,10 @@ def register(subparsers: Any) -> None:
     p.add_argument("--limit", type=int, default=None, help="first N frames only")
     p.add_argument("--models", type=Path, default=None, help="directory of the ONNX models")
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
+    p.add_argument(
+        "--precision", choices=PRECISIONS, default="fp32",
+        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md) (default fp32)",
+    )  # fmt: skip
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.add_argument("--out", type=Path, default=None, help="also write the JSON here")
     p.add_argument("--quiet", action="store_true", help="no progress output")
@@ -83,14 +87,19 @@ def run(args: argparse.Namespace) -> int:
         if not check_pipeline(name).promptable and args.prompt == "gt":
             raise InputError(f"the {name} pipeline has no prompt: use --prompt detector")
         pipe = PerceptionPipeline.from_config(
-            PipelineConfig(pipeline=name, models_dir=args.models, threads=args.threads)
+            PipelineConfig(
+                pipeline=name,
+                models_dir=args.models,
+                threads=args.threads,
+                precision=args.precision,
+            )  # fmt: skip
         )
         with progress_bar(_frames(args), f"evaluate {name}", enabled=not args.quiet) as bar:
             summary, _ = evaluate_masks(
                 pipe, args.data, args.split, args.prompt, limit=args.limit,
                 on_frame=lambda i, n: bar.advance(),
             )  # fmt: skip
-        results[name] = summary
+        results[name] = summary | {"precision": args.precision}
     if _emit_json(args, results):
         return 0
     print(f"mask IoU on {args.data}/{args.split}, prompt {args.prompt}")
@@ -114,13 +123,14 @@ def _run_boxes(args: argparse.Namespace) -> int:
     from lightgrasp.data.evaluate import evaluate_boxes
     from lightgrasp.perception.models.files import require_models
 
-    path = require_models("detector+fallback", args.models)["detector"]
+    path = require_models("detector+fallback", args.models, precision=args.precision)["detector"]
     with progress_bar(_frames(args), "evaluate boxes", enabled=not args.quiet) as bar:
         out = evaluate_boxes(
             path, args.data, args.split, threads=args.threads, limit=args.limit,
             on_frame=lambda i, n: bar.advance(),
         )  # fmt: skip
     out["model"] = path.name
+    out["precision"] = args.precision
     if _emit_json(args, out):
         return 0
     print(

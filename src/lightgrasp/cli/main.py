@@ -31,6 +31,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("dataset", "lightgrasp.cli.dataset"),
     ("train", "lightgrasp.cli.train"),
     ("evaluate", "lightgrasp.cli.evaluate"),
+    ("quantize", "lightgrasp.cli.quantize"),
     ("console", "lightgrasp.cli.console"),
     ("config", "lightgrasp.cli.config"),
 )

@@ -47,7 +47,7 @@ TARGET_RSS_MB = 400.0
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISIONS
 
     p = subparsers.add_parser(
         "perf",
@@ -64,6 +64,10 @@ def register(subparsers: Any) -> None:
         help=f"a registered pipeline (default {DEFAULT_PIPELINE}; docs/perception.md)",
     )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
+    p.add_argument(
+        "--precision", choices=PRECISIONS, default="fp32",
+        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md) (default fp32)",
+    )  # fmt: skip
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--seed", type=int, default=0, help="scene seed of the frames")
     p.add_argument("--cache", type=Path, help="frame cache directory")
@@ -236,7 +240,10 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
 
     if args.frames < 1 or args.warmup < 0 or args.threads < 1:
         raise InputError("--frames and --threads must be >= 1, --warmup >= 0")
-    cfg = PipelineConfig(pipeline=args.pipeline, models_dir=args.models, threads=args.threads)
+    cfg = PipelineConfig(
+        pipeline=args.pipeline, models_dir=args.models, threads=args.threads,
+        precision=args.precision,
+    )  # fmt: skip
     pipe = PerceptionPipeline.from_config(cfg)
     data = load_frames(args.seed, args.cache)
     robot = load_robot_config()
@@ -275,6 +282,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
             }
     return {
         "pipeline": args.pipeline,
+        "precision": args.precision,
         "frames": args.frames,
         "distinct_frames": len(frames),
         "image_size": [int(frames[0]["rgb"].shape[1]), int(frames[0]["rgb"].shape[0])],

@@ -10,7 +10,13 @@ from pydantic import AfterValidator, Field, WithJsonSchema
 
 from lightgrasp.config.loader import load_yaml, validate
 from lightgrasp.config.types import Int, Num, Str, config_model
-from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, check_pipeline
+from lightgrasp.pipelines import (
+    DEFAULT_PIPELINE,
+    PIPELINES,
+    PRECISIONS,
+    check_pipeline,
+    check_precision,
+)
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "task.yaml"
 
@@ -25,6 +31,11 @@ Pipeline = typing.Annotated[
     Str, AfterValidator(_registered), WithJsonSchema({"type": "string", "enum": list(PIPELINES)})
 ]
 Confidence = typing.Annotated[Num, Field(ge=0.0, le=1.0)]
+Precision = typing.Annotated[
+    Str,
+    AfterValidator(check_precision),
+    WithJsonSchema({"type": "string", "enum": list(PRECISIONS)}),
+]
 
 
 @config_model
@@ -37,6 +48,9 @@ class TaskPerceptionConfig:
     posture_method: Literal["depth", "paper"] = Field("depth", description="upright / lying")
     min_mask_pixels: Int = Field(150, ge=1, description="smaller masks count as not detected")
     pipeline: Pipeline = Field(DEFAULT_PIPELINE, description="perception pipeline")
+    precision: Precision = Field(
+        "fp32", description="model files: fp32, or int8 (`lightgrasp quantize`)"
+    )
     far_detector_confidence: Confidence = Field(
         0.7, description="threshold of the coarse far view (before the alignment)"
     )

@@ -25,13 +25,16 @@ def pipeline_config(
     pipeline: str | None = None,
     models_dir: str | Path | None = None,
     threads: int = 2,
+    precision: str | None = None,
 ) -> PipelineConfig:
-    """The pipeline settings of a task on a robot; ``pipeline`` overrides the task's."""
+    """The pipeline settings of a task on a robot; ``pipeline`` and ``precision``
+    override the task's."""
     p = task_cfg.perception
     lo, hi = robot_cfg.camera.depth_range_m
     return PipelineConfig(
         pipeline=pipeline or p.pipeline,
         models_dir=Path(models_dir) if models_dir is not None else None,
+        precision=precision or p.precision,
         detector_confidence=p.detector_confidence,
         decode_confidence=min(p.detector_confidence, p.far_detector_confidence),
         segmenter_confidence=p.segmenter_confidence,

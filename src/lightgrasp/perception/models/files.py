@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from lightgrasp.errors import ModelNotInstalledError
 from lightgrasp.perception.models.session import require_file
 from lightgrasp.pipelines import (
     DEFAULT_PIPELINE,
@@ -62,5 +63,19 @@ def require_models(
     """:func:`model_paths`, raising :class:`ModelNotInstalledError` for a missing one."""
     paths = model_paths(pipeline, models_dir, precision=precision)
     for role, p in paths.items():
+        if precision != "fp32" and not p.is_file():
+            raise ModelNotInstalledError(
+                f"{role} ({pipeline} pipeline): no {precision} model {p}; make it with "
+                f"`lightgrasp quantize --data DATASET --model {_quantize_key(p.name, precision)}` "
+                "(docs/perception.md, INT8), or use --precision fp32"
+            )
         require_file(p, f"{role} ({pipeline} pipeline)")
     return paths
+
+
+def _quantize_key(name: str, precision: str) -> str:
+    """The ``lightgrasp quantize --model`` value that writes file ``name``."""
+    for key, fp32 in MODEL_FILES.items():
+        if model_file_name(fp32, precision) == name:
+            return key
+    return name
