@@ -28,6 +28,28 @@ def test_depth_range_is_the_cameras_and_thresholds_the_tasks(configs) -> None:
     assert cfg.segmenter_confidence == p.segmenter_confidence
     assert cfg.limits.min_pixels == p.min_mask_pixels
     assert pipeline_config(task, robot, pipeline="one-stage").pipeline == "one-stage"
+    assert cfg.precision == p.precision
+    assert pipeline_config(task, robot, precision="fp32").precision == "fp32"
+
+
+def test_task_precision_is_checked_and_reaches_the_model_files(configs, tmp_path: Path) -> None:
+    from lightgrasp.config.task import default_task_config_path, task_config_from_dict
+    from lightgrasp.errors import InputError, ModelNotInstalledError
+
+    data = copy.deepcopy(load_yaml(default_task_config_path()))
+    data["perception"]["precision"] = "fp16"
+    with pytest.raises(InputError, match="precision"):
+        task_config_from_dict(data)
+    data["perception"]["precision"] = "int8"
+    task = task_config_from_dict(data)
+    shutil.copy(FIX / "tiny_detector.onnx", tmp_path / MODEL_FILES["detector"])
+    shutil.copy(FIX / "tiny_segmenter.onnx", tmp_path / MODEL_FILES["crop-segmenter"])
+    with pytest.raises(
+        ModelNotInstalledError, match="_int8.onnx; make it with `lightgrasp quantize"
+    ):
+        ModelPerceiver.from_task_config(task, models_dir=tmp_path, threads=1)
+    fp32 = ModelPerceiver.from_task_config(task, models_dir=tmp_path, threads=1, precision="fp32")
+    assert fp32.pipeline.detector.path.name == MODEL_FILES["detector"]
 
 
 def test_another_camera_range_reaches_the_pipeline(configs, tmp_path: Path) -> None:
@@ -38,8 +60,10 @@ def test_another_camera_range_reaches_the_pipeline(configs, tmp_path: Path) -> N
     for role, stem in files.items():
         shutil.copy(FIX / f"{stem}.onnx", tmp_path / MODEL_FILES[role])
     perceiver = ModelPerceiver.from_task_config(
-        configs[1], models_dir=tmp_path, threads=1, robot_cfg=robot
+        configs[1], models_dir=tmp_path, threads=1, robot_cfg=robot, precision="fp32"
     )
     assert (perceiver.pipeline.min_depth, perceiver.pipeline.max_depth) == (0.5, 6.0)
-    default = ModelPerceiver.from_task_config(configs[1], models_dir=tmp_path, threads=1)
+    default = ModelPerceiver.from_task_config(
+        configs[1], models_dir=tmp_path, threads=1, precision="fp32"
+    )
     assert default.pipeline.min_depth == pytest.approx(0.3)

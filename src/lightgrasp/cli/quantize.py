@@ -1,7 +1,7 @@
 """``lightgrasp quantize``: INT8 models by onnxruntime's static quantization.
 
     lightgrasp quantize --data DIR [--split val] [--model detector ...] [--frames N]
-                        [--method minmax] [--ops all|conv] [--exclude decode]
+                        [--method minmax] [--ops all|conv] [--exclude decode+ends]
                         [--models DIR] [--out FILE.onnx] [--json]
 
 Calibrates on frames of a TRAIN or VAL split of a rendered dataset (``lightgrasp
@@ -47,7 +47,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--method", choices=METHODS, default="minmax", help="calibration (minmax)")
     p.add_argument("--ops", choices=OPS, default="all", help="operators quantized (all)")
-    p.add_argument("--exclude", choices=EXCLUDES, default="decode", help="kept FP32 (decode)")
+    p.add_argument(
+        "--exclude", choices=EXCLUDES, default="decode+ends", help="kept FP32 (decode+ends)"
+    )
     p.add_argument("--models", type=Path, default=None, help="directory of the ONNX models")
     p.add_argument("--out", type=Path, default=None, help="output file (one --model only)")
     p.add_argument("--json", action="store_true", help="print JSON")

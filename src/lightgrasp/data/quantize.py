@@ -16,7 +16,9 @@ What it does, with onnxruntime's own tools only (``onnxruntime.quantization``):
 3. ``quantize_static`` in QDQ format, per-channel INT8 weights, UINT8 activations, with
    the box/score decode after the head's last convolutions left in FP32
    (``nodes_to_exclude``: the DFL, the anchor arithmetic and the final Concat, which
-   mixes pixel coordinates with scores in [0, 1] and cannot share one INT8 scale).
+   mixes pixel coordinates with scores in [0, 1] and cannot share one INT8 scale) and,
+   by default (``exclude="decode+ends"``, chosen on the val split), the first
+   convolution and the last one of each head branch too.
 
 The INT8 file is written beside the FP32 one as ``NAME_int8.onnx`` (the suffix of
 ``lightgrasp.pipelines.PRECISIONS["int8"]``) with the FP32 file's metadata (class names,
@@ -282,7 +284,7 @@ def quantize_model(
     frames: int = 60,
     max_inputs: int = 400,
     method: str = "minmax",
-    exclude: str = "decode",
+    exclude: str = "decode+ends",
     ops: str = "all",
     preprocess: bool = True,
     output: Path | None = None,

@@ -37,16 +37,19 @@ class ModelPerceiver:
         models_dir: str | Path | None = None,
         threads: int = 2,
         robot_cfg: RobotConfig | None = None,
+        precision: str | None = None,
     ) -> ModelPerceiver:
         """Thresholds and the minimum mask size from the task configuration, the valid
         depth range from the robot's camera (``robot_cfg``, default the shipped robot
         config): :func:`~lightgrasp.perception.settings.pipeline_config`. Missing model
         files raise :class:`~lightgrasp.errors.ModelNotInstalledError`. ``pipeline``
-        overrides the configuration's ``perception.pipeline``."""
+        overrides the configuration's ``perception.pipeline``, ``precision`` its
+        ``perception.precision``."""
         robot = robot_cfg if robot_cfg is not None else load_robot_config()
         cfg = pipeline_config(
-            task_cfg, robot, pipeline=pipeline, models_dir=models_dir, threads=threads
-        )
+            task_cfg, robot, pipeline=pipeline, models_dir=models_dir, threads=threads,
+            precision=precision,
+        )  # fmt: skip
         return cls(PerceptionPipeline.from_config(cfg))
 
     def observe(
