@@ -44,14 +44,16 @@ def frame(configs):
 
 def test_from_task_config_missing_models(configs, tmp_path: Path) -> None:
     with pytest.raises(ModelNotInstalledError, match="yolo11n_grocery_det.onnx"):
-        ModelPerceiver.from_task_config(configs[1], models_dir=tmp_path)
+        ModelPerceiver.from_task_config(configs[1], models_dir=tmp_path, precision="fp32")
+    with pytest.raises(ModelNotInstalledError, match="lightgrasp quantize"):
+        ModelPerceiver.from_task_config(configs[1], models_dir=tmp_path, precision="int8")
 
 
 @pytest.mark.parametrize("pipeline", ["two-stage-crop", "one-stage"])
 def test_observe_on_a_simulated_frame(configs, models_dir, frame, pipeline) -> None:
     f, item = frame
     perceiver = ModelPerceiver.from_task_config(
-        configs[1], pipeline=pipeline, models_dir=models_dir, threads=1
+        configs[1], pipeline=pipeline, models_dir=models_dir, threads=1, precision="fp32"
     )
     assert perceiver.name == "model"
     try:

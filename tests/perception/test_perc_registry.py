@@ -106,7 +106,7 @@ def test_recipe_toy_pipeline_in_configs_and_the_task(toy) -> None:
     data["perception"]["pipeline"] = "toy-box"
     cfg = task_config_from_dict(data)
     assert cfg.perception.pipeline == "toy-box"
-    perceiver = ModelPerceiver.from_task_config(cfg, models_dir=FIX, threads=1)
+    perceiver = ModelPerceiver.from_task_config(cfg, models_dir=FIX, threads=1, precision="fp32")
     pipe = perceiver.pipeline
     assert pipe.pipeline == "toy-box" and isinstance(pipe.masks, BoxMask)
     res = pipe.segment(RGB, (200, 100, 300, 250))

@@ -29,15 +29,19 @@ def _iou(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.count_nonzero(a & b) / max(np.count_nonzero(a | b), 1))
 
 
-def test_the_default_pipeline_models_are_shipped() -> None:
-    for role, path in model_paths("two-stage-crop", MODELS).items():
+@pytest.mark.parametrize("precision", ["fp32", "int8"])
+def test_the_default_pipeline_models_are_shipped(precision: str) -> None:
+    for role, path in model_paths("two-stage-crop", MODELS, precision=precision).items():
         assert path.is_file(), f"{role}: {path} missing (see models/README.md)"
-    assert model_paths("two-stage-crop", MODELS)["segmenter"].name.endswith("_crops.onnx")
+        assert path.with_suffix(".md").is_file(), f"{role}: {path.name} has no model card"
+    segmenter = model_paths("two-stage-crop", MODELS, precision=precision)["segmenter"]
+    assert segmenter.name.endswith("_crops.onnx" if precision == "fp32" else "_crops_int8.onnx")
 
 
-@pytest.fixture(scope="module")
-def pipe() -> PerceptionPipeline:
-    return PerceptionPipeline.from_config(PipelineConfig(threads=1))
+@pytest.fixture(scope="module", params=["fp32", "int8"])
+def pipe(request: pytest.FixtureRequest) -> PerceptionPipeline:
+    """The default pipeline on the FP32 files and on their INT8 versions (same checks)."""
+    return PerceptionPipeline.from_config(PipelineConfig(threads=1, precision=request.param))
 
 
 def test_near_view_item_is_found_and_segmented(pipe: PerceptionPipeline) -> None:
