@@ -90,3 +90,23 @@ def test_quantized_detector_is_int8_and_runs_in_the_pipeline(tmp_path: Path) -> 
     assert paths["detector"] == r.output
     with pytest.raises(InputError, match="unknown calibration method"):
         quantize_model("detector", data=data, models_dir=models, method="kl")
+
+
+def test_cli_quantize_then_evaluate_int8(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from lightgrasp.cli.main import main
+
+    data, models = tmp_path / "data", tmp_path / "models"
+    _write_dataset(data, n=2)
+    models.mkdir()
+    shutil.copy(FIX / "tiny_detector.onnx", models / MODEL_FILES["detector"])
+    args = ["--data", str(data), "--models", str(models), "--quiet", "--boxes"]
+    assert main(["evaluate", *args, "--precision", "int8"]) == 2
+    assert "lightgrasp quantize --data DATASET --model detector" in capsys.readouterr().err
+    assert main(["quantize", "--data", str(data), "--split", "test", "--model", "detector"]) == 2
+    assert "invalid choice" in capsys.readouterr().err  # never calibrate on the test split
+    argv = ["quantize", "--data", str(data), "--models", str(models), "--model", "detector"]
+    assert main([*argv, "--frames", "2"]) == 0
+    assert "yolo11n_grocery_det_int8.onnx" in capsys.readouterr().out
+    assert main(["evaluate", *args, "--precision", "int8", "--json"]) == 0
+    out = capsys.readouterr().out
+    assert '"model": "yolo11n_grocery_det_int8.onnx"' in out and '"precision": "int8"' in out
