@@ -102,8 +102,9 @@ def test_cli_quantize_then_evaluate_int8(tmp_path: Path, capsys: pytest.CaptureF
     args = ["--data", str(data), "--models", str(models), "--quiet", "--boxes"]
     assert main(["evaluate", *args, "--precision", "int8"]) == 2
     assert "lightgrasp quantize --data DATASET --model detector" in capsys.readouterr().err
-    assert main(["quantize", "--data", str(data), "--split", "test", "--model", "detector"]) == 2
-    assert "invalid choice" in capsys.readouterr().err  # never calibrate on the test split
+    with pytest.raises(SystemExit) as exc:  # never calibrate on the test split
+        main(["quantize", "--data", str(data), "--split", "test", "--model", "detector"])
+    assert exc.value.code == 2 and "invalid choice" in capsys.readouterr().err
     argv = ["quantize", "--data", str(data), "--models", str(models), "--model", "detector"]
     assert main([*argv, "--frames", "2"]) == 0
     assert "yolo11n_grocery_det_int8.onnx" in capsys.readouterr().out
