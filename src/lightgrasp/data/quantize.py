@@ -275,6 +275,21 @@ def _copy_metadata(src: Path, dst: Path) -> None:
     onnx.save(target, str(dst))
 
 
+def _check_options(
+    model: str, method: str, ops: str, exclude: str, frames: int, max_inputs: int
+) -> None:
+    if model not in QUANTIZABLE:
+        raise InputError(f"unknown model {model!r}: expected one of {', '.join(QUANTIZABLE)}")
+    if method not in METHODS:
+        raise InputError(f"unknown calibration method {method!r}: expected one of {METHODS}")
+    if ops not in OPS:
+        raise InputError(f"ops must be one of {OPS}, got {ops!r}")
+    if exclude not in EXCLUDES:
+        raise InputError(f"exclude must be one of {EXCLUDES}, got {exclude!r}")
+    if frames < 1 or max_inputs < 1:
+        raise InputError(f"frames and max_inputs must be >= 1, got {frames}, {max_inputs}")
+
+
 def quantize_model(
     model: str,
     *,
@@ -294,16 +309,7 @@ def quantize_model(
     from lightgrasp.perception.models.session import open_session, require_file
     from lightgrasp.pipelines import MODEL_FILES
 
-    if model not in QUANTIZABLE:
-        raise InputError(f"unknown model {model!r}: expected one of {', '.join(QUANTIZABLE)}")
-    if method not in METHODS:
-        raise InputError(f"unknown calibration method {method!r}: expected one of {METHODS}")
-    if ops not in OPS:
-        raise InputError(f"ops must be one of {OPS}, got {ops!r}")
-    if exclude not in EXCLUDES:
-        raise InputError(f"exclude must be one of {EXCLUDES}, got {exclude!r}")
-    if frames < 1 or max_inputs < 1:
-        raise InputError(f"frames and max_inputs must be >= 1, got {frames}, {max_inputs}")
+    _check_options(model, method, ops, exclude, frames, max_inputs)
     d = Path(models_dir) if models_dir is not None else default_models_dir()
     src = require_file(d / MODEL_FILES[model], model)
     dst = output or d / int8_name(MODEL_FILES[model])
