@@ -122,8 +122,10 @@ def run(args: argparse.Namespace) -> int:
     robot_cfg = load_robot_config(args.config)
     task_cfg = load_task_config(args.task_config)
     if args.precision is not None:
-        perception = task_cfg.perception.model_copy(update={"precision": args.precision})
-        task_cfg = task_cfg.model_copy(update={"perception": perception})
+        from dataclasses import replace
+
+        perception = replace(task_cfg.perception, precision=args.precision)
+        task_cfg = replace(task_cfg, perception=perception)
     world_cfg = load_world_config(args.world)
     catalogue = load_item_catalogue(args.catalogue)
     items = None

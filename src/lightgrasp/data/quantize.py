@@ -106,7 +106,7 @@ def int8_name(name: str) -> str:
 
 
 def _frame_sizes(info: Any) -> list[tuple[int, int]]:
-    sizes = [tuple(info.input_size)]
+    sizes = [(int(info.input_size[0]), int(info.input_size[1]))]
     if info.input_shape[2] is None and ZOOM_SIZE not in sizes:
         sizes.append(ZOOM_SIZE)
     return sizes
@@ -315,7 +315,7 @@ def quantize_model(
     dst = output or d / int8_name(MODEL_FILES[model])
     q = _ort_quantization()
     _, info = open_session(src, role=model, threads=1)
-    sizes = _frame_sizes(info) if QUANTIZABLE[model] == "frames" else [tuple(info.input_size)]
+    sizes = _frame_sizes(info) if QUANTIZABLE[model] == "frames" else _frame_sizes(info)[:1]
     blobs = list(calibration_blobs(QUANTIZABLE[model], data, split, sizes, frames=frames,
                                    max_inputs=max_inputs))  # fmt: skip
     if not blobs:
@@ -338,7 +338,7 @@ def quantize_model(
     _copy_metadata(src, dst)
     return QuantizeReport(
         model=model, source=src, output=dst, calibration_inputs=len(blobs),
-        input_sizes=tuple(tuple(s) for s in sizes), excluded_nodes=tuple(excluded),
+        input_sizes=tuple(sizes), excluded_nodes=tuple(excluded),
         method=method, ops=ops, exclude=exclude, preprocessed=ok,
         size_bytes=dst.stat().st_size,
     )  # fmt: skip
