@@ -111,3 +111,13 @@ def test_cli_quantize_then_evaluate_int8(tmp_path: Path, capsys: pytest.CaptureF
     assert main(["evaluate", *args, "--precision", "int8", "--json"]) == 0
     out = capsys.readouterr().out
     assert '"model": "yolo11n_grocery_det_int8.onnx"' in out and '"precision": "int8"' in out
+
+
+def test_bench_precision_overrides_the_task_config(tmp_path: Path, capsys) -> None:
+    from lightgrasp.cli.main import main
+
+    argv = ["bench", "--perception", "model", "--models", str(tmp_path), "--level", "1"]
+    assert main([*argv, "--precision", "fp32"]) == 2
+    assert "yolo11n_grocery_det.onnx;" in capsys.readouterr().err
+    assert main([*argv, "--precision", "int8"]) == 2
+    assert "no int8 model" in capsys.readouterr().err
