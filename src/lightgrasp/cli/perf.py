@@ -47,7 +47,7 @@ TARGET_RSS_MB = 400.0
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISIONS
 
     p = subparsers.add_parser(
         "perf",
@@ -64,6 +64,11 @@ def register(subparsers: Any) -> None:
         help=f"a registered pipeline (default {DEFAULT_PIPELINE}; docs/perception.md)",
     )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
+    p.add_argument(
+        "--precision", choices=PRECISIONS, default=None,
+        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md) "
+        "(default: the task config's perception.precision)",
+    )  # fmt: skip
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--seed", type=int, default=0, help="scene seed of the frames")
     p.add_argument("--cache", type=Path, help="frame cache directory")
@@ -228,7 +233,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     robot = load_robot_config()
     cfg = pipeline_config(
         load_task_config(), robot, pipeline=args.pipeline, models_dir=args.models,
-        threads=args.threads,
+        threads=args.threads, precision=args.precision,
     )  # fmt: skip
     pipe = PerceptionPipeline.from_config(cfg)
     frames = _frames_from(load_frames(args.seed, args.cache))
@@ -238,6 +243,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     total, rest = _stats(totals), _stats(non_net)
     return {
         "pipeline": args.pipeline,
+        "precision": cfg.precision,
         "frames": args.frames,
         "distinct_frames": len(frames),
         "image_size": [int(frames[0]["rgb"].shape[1]), int(frames[0]["rgb"].shape[0])],
