@@ -161,7 +161,13 @@ def test_perf_bad_input_exits_2(extra, match, models, capsys) -> None:
 
 
 def test_perf_missing_models_exit_2(tmp_path, capsys) -> None:
-    _exit2(["perf", "--models", str(tmp_path)], "yolo11n_grocery_det.onnx", capsys)
+    _exit2(
+        ["perf", "--models", str(tmp_path), "--precision", "fp32"],
+        "yolo11n_grocery_det.onnx",
+        capsys,
+    )
+    # by default perf times the task config's precision (INT8): its file is named
+    _exit2(["perf", "--models", str(tmp_path)], "yolo11n_grocery_det_int8.onnx", capsys)
 
 
 def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
@@ -191,6 +197,8 @@ def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
                 "perf",
                 "--models",
                 str(models),
+                "--precision",
+                "fp32",
                 "--frames",
                 "3",
                 "--warmup",
@@ -217,5 +225,20 @@ def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
     assert r["total"]["median_ms"] >= r["non_network"]["median_ms"] > 0
     assert r["peak_rss_mb"] > 0 and r["machine"]["cpu_model"]
     assert r["models"]["detector"]["input_hw"] == [192, 320]
-    assert main(["perf", "--models", str(models), "--frames", "1", "--warmup", "0"]) == 0
+    assert (
+        main(
+            [
+                "perf",
+                "--models",
+                str(models),
+                "--precision",
+                "fp32",
+                "--frames",
+                "1",
+                "--warmup",
+                "0",
+            ]
+        )
+        == 0
+    )
     assert "outside the networks" in capsys.readouterr().out

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from lightgrasp.cli.executor_args import add_executor_args, executor_from_args
 from lightgrasp.cli.sweep import register_sweep
@@ -12,8 +13,6 @@ from lightgrasp.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from lightgrasp.pipelines import PIPELINES, PRECISIONS
-
     p = sub.add_parser(
         "bench",
         help="run the Level 1-3 pick-and-pack benchmark in simulation",
@@ -22,9 +21,24 @@ def register(sub: argparse._SubParsersAction) -> None:
         "it; success is decided from the simulator's state. Writes results.json, "
         "results.md, results.csv, a plot and annotated grasp images to --out.",
     )
+    _add_trial_args(p)
+    _add_perception_args(p)
+    _add_items_and_out_args(p)
+    _add_configs_and_modes_args(p)
+    add_executor_args(p)
+    p.set_defaults(func=run)
+    register_sweep(p)
+
+
+def _add_trial_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--level", default="1", help="1, 2, 3 or all (default: 1)")
     p.add_argument("--trials", type=int, default=5, help="trials per level (default: 5)")
     p.add_argument("--seed", type=int, default=0, help="base seed (default: 0)")
+
+
+def _add_perception_args(p: argparse.ArgumentParser) -> None:
+    from lightgrasp.pipelines import PIPELINES, PRECISIONS
+
     p.add_argument(
         "--perception",
         default=None,
@@ -47,6 +61,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md); "
         "default: task config perception.precision",
     )  # fmt: skip
+
+
+def _add_items_and_out_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--items", default=None, help="comma-separated subset of the level's items (default: all)"
     )
@@ -61,6 +78,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="continue an interrupted run in --out with the same seed",
     )
+
+
+def _add_configs_and_modes_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--power-watts",
         type=float,
@@ -96,9 +116,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    add_executor_args(p)
-    p.set_defaults(func=run)
-    register_sweep(p)
 
 
 def parse_levels(text: str) -> tuple[int, ...]:
@@ -115,11 +132,6 @@ def parse_levels(text: str) -> tuple[int, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lightgrasp.config.items import load_item_catalogue
-    from lightgrasp.config.robot import load_robot_config
-    from lightgrasp.config.task import load_task_config
-    from lightgrasp.config.world import load_world_config
-
     levels = parse_levels(args.level)
     if args.trials < 1:
         raise InputError(f"--trials must be >= 1, got {args.trials}")
@@ -127,24 +139,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--seed must be >= 0, got {args.seed}")
     if args.power_watts is not None and not args.power_watts > 0:
         raise InputError(f"--power-watts must be > 0, got {args.power_watts}")
-    robot_cfg = load_robot_config(args.config)
-    task_cfg = load_task_config(args.task_config)
-    if args.precision is not None:
-        from dataclasses import replace
-
-        perception = replace(task_cfg.perception, precision=args.precision)
-        task_cfg = replace(task_cfg, perception=perception)
-    world_cfg = load_world_config(args.world)
-    catalogue = load_item_catalogue(args.catalogue)
-    if args.random_items is not None:
-        catalogue = _random_catalogue(args, world_cfg)
-    items = None
-    if args.items:
-        items = tuple(s.strip() for s in args.items.split(",") if s.strip())
-        for name in items:
-            catalogue.get(name)  # unknown names -> InputError
-        if len(levels) != 1:
-            raise InputError("--items needs exactly one --level")
+    robot_cfg, task_cfg, world_cfg, catalogue = _load_configs(args)
+    items = _item_subset(args, catalogue, levels)
     executor = executor_from_args(args)
     if args.faults is not None:
         if executor.ray or executor.workers != 1:
@@ -153,20 +149,7 @@ def run(args: argparse.Namespace) -> int:
     if args.perception is None:
         args.perception = "model"
     if args.perception == "model":  # check the model files before building anything
-        from lightgrasp.errors import ModelNotInstalledError
-        from lightgrasp.perception.models.files import require_models
-
-        try:
-            require_models(
-                args.pipeline or task_cfg.perception.pipeline,
-                args.models,
-                precision=task_cfg.perception.precision,
-            )
-        except ModelNotInstalledError as exc:
-            raise ModelNotInstalledError(
-                f"--perception model: no perception model is installed: {exc}; "
-                "or use --perception oracle"
-            ) from None
+        _require_models(args, task_cfg)
     from lightgrasp.bench.runner import BenchOptions, run_benchmark
 
     opts = BenchOptions(
@@ -194,6 +177,59 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_summary(data, args.out)
     return 0
+
+
+def _load_configs(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
+    """Robot, task (with --precision), world and item catalogue (or --random-items)."""
+    from dataclasses import replace
+
+    from lightgrasp.config.items import load_item_catalogue
+    from lightgrasp.config.robot import load_robot_config
+    from lightgrasp.config.task import load_task_config
+    from lightgrasp.config.world import load_world_config
+
+    robot_cfg = load_robot_config(args.config)
+    task_cfg = load_task_config(args.task_config)
+    if args.precision is not None:
+        perception = replace(task_cfg.perception, precision=args.precision)
+        task_cfg = replace(task_cfg, perception=perception)
+    world_cfg = load_world_config(args.world)
+    catalogue = load_item_catalogue(args.catalogue)
+    if args.random_items is not None:
+        catalogue = _random_catalogue(args, world_cfg)
+    return robot_cfg, task_cfg, world_cfg, catalogue
+
+
+def _item_subset(
+    args: argparse.Namespace, catalogue: Any, levels: tuple[int, ...]
+) -> tuple[str, ...] | None:
+    """--items: the named items (each in the catalogue), with exactly one --level."""
+    if not args.items:
+        return None
+    items = tuple(s.strip() for s in args.items.split(",") if s.strip())
+    for name in items:
+        catalogue.get(name)  # unknown names -> InputError
+    if len(levels) != 1:
+        raise InputError("--items needs exactly one --level")
+    return items
+
+
+def _require_models(args: argparse.Namespace, task_cfg: Any) -> None:
+    """The pipeline's model files are installed, or a clear ModelNotInstalledError."""
+    from lightgrasp.errors import ModelNotInstalledError
+    from lightgrasp.perception.models.files import require_models
+
+    try:
+        require_models(
+            args.pipeline or task_cfg.perception.pipeline,
+            args.models,
+            precision=task_cfg.perception.precision,
+        )
+    except ModelNotInstalledError as exc:
+        raise ModelNotInstalledError(
+            f"--perception model: no perception model is installed: {exc}; "
+            "or use --perception oracle"
+        ) from None
 
 
 def _random_catalogue(args: argparse.Namespace, world_cfg):  # noqa: ANN202
