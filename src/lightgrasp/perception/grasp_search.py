@@ -10,16 +10,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lightgrasp.perception import grasp_checks as gk
 from lightgrasp.perception import grasp_clearance as gc
 from lightgrasp.perception import grasp_geometry as gg
 from lightgrasp.perception.grasp_setup import (
     HIDDEN_COS,
-    MAX_TAPER,
     MIN_OBSTACLE_HITS,
     MIN_PINCH_M,
     MIN_SLAB_POINTS,
     PAD_MARGIN_M,
-    SELF_MARGIN_M,
     TOP_BAND_M,
     Candidate,
     Evaluation,
@@ -39,6 +38,9 @@ class _Frame:
     Z: np.ndarray
     top: np.ndarray  # bool, sorted like S
     s_range: tuple[float, float]
+
+
+_Slab = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # (W, D, Z, S)
 
 
 class GraspSearch:
@@ -63,27 +65,6 @@ class GraspSearch:
                 c[:, 0], c[:, 1], c[:, 2], c, st.P[order, 2], st.top_band[order], (lo, hi)
             )
         return self._frames[key]
-
-    def _self_hits(self, c: Candidate, fr: _Frame, tcp: np.ndarray, opening: float) -> int:
-        """Object points inside the fingers' own volume (+ a small margin) on the way in:
-        a bottle's shoulder under the pads, the body below a neck."""
-        st = self.setup
-        m = SELF_MARGIN_M
-        boxes = gg.finger_boxes(
-            opening,
-            opening,
-            finger_width=st.fw,
-            finger_thickness=st.ft,
-            finger_depth=st.fd,
-            clearance=m,
-            sweep=st.sweep,
-        )
-        hw = st.fw / 2.0 + m
-        i0, i1 = np.searchsorted(fr.S, [c.s - hw, c.s + hw])
-        if i1 <= i0:
-            return 0
-        rel = fr.WSD[i0:i1] - c.R.T @ tcp
-        return gg.count_in_boxes(rel, boxes)
 
     def _top_half_depth(self, R: np.ndarray) -> float | None:
         """Half the object's depth along R's approach from its top face (None: not seen)."""
@@ -181,100 +162,31 @@ class GraspSearch:
     def _evaluate(self, c: Candidate) -> Evaluation:
         st, fr = self.setup, self.frame(c.R)
         where = f"{c.strategy} ({c.kind}, {c.offset * 1000:+.0f} mm)"
-        i0, i1 = np.searchsorted(fr.S, [c.s - st.fw / 2.0, c.s + st.fw / 2.0])
-        W, D, Z, S = fr.W[i0:i1], fr.D[i0:i1], fr.Z[i0:i1], fr.S[i0:i1]
-        if c.segment is not None:
-            sel = (W >= c.segment[0] - 1e-9) & (W <= c.segment[1] + 1e-9)
-            W, D, Z, S = W[sel], D[sel], Z[sel], S[sel]
+        W, D, Z, S = self._slab(c, fr)
         if W.size < MIN_SLAB_POINTS:
             return Evaluation(
                 c, False, f"{where}: too few depth points under the fingers", "points"
             )
         notes: list[str] = []
         if c.kind == "top":
-            local_top = gg.quantiles(Z, (0.99,))[0]
-            # Fingertips just below the object's mid-height: a lying cylinder pinched on
-            # a chord above its equator is squeezed out downwards and rolls away when
-            # released. Within the pads' length, and above the object's bottom.
-            height = max(local_top - st.z_bottom, 0.0)
-            depth_in = min(
-                st.fd - PAD_MARGIN_M, 0.5 * height + PAD_MARGIN_M, height - st.support_margin
-            )
-            if depth_in < MIN_PINCH_M:
-                return Evaluation(
-                    c,
-                    False,
-                    f"{where}: too flat to pinch ({2 * depth_in * 1000:.0f} mm high)",
-                    "flat",
-                )
-            front, d_tcp = -local_top, -local_top + depth_in
-            band = Z >= local_top - TOP_BAND_M
-            top_w, top_z = W[band], Z[band]
-            reach = D <= d_tcp + 1e-9
-            W, S = W[reach], S[reach]
-            if W.size < MIN_SLAB_POINTS:
-                return Evaluation(
-                    c, False, f"{where}: too few points within finger reach", "points"
-                )
-            if c.segment is None:
-                w_lo, w_hi = self._hidden_extent(W, top_w, top_z, c.R[:, 0])
-            else:
-                w_lo, w_hi = float(W.min()), float(W.max())
-            raised = gc.pad_limit(st, c.s, fr.S, fr.W, fr.D, (w_lo, w_hi), d_tcp)
-            if raised is not None:  # the pads would land on a wider part below: pinch higher
-                if raised - front < MIN_PINCH_M:
-                    return Evaluation(
-                        c, False, f"{where}: the pads would land on a wider part below", "self"
-                    )
-                notes.append(f"pinched {(d_tcp - raised) * 1000:.0f} mm higher: pads clear")
-                d_tcp = raised
+            placed = self._place_top(c, fr, (W, D, Z, S), where, notes)
+            if isinstance(placed, Evaluation):
+                return placed
+            W, S, w_lo, w_hi, front, d_tcp = placed
         else:
-            w_lo, w_hi = float(W.min()), float(W.max())
-            front = float(D.min())
-            width = w_hi - w_lo
-            top_half = self._top_half_depth(c.R)
-            if top_half is not None:
-                half = top_half
-            else:
-                half = 0.5 * min(width, 0.06)
-                notes.append("top face not in view: thickness assumed min(width, 60 mm)")
-            edge = (W <= w_lo + 0.003) | (W >= w_hi - 0.003)
-            half = max(half, gg.quantiles(D[edge], (0.5,))[0] - front, 0.005)
-            d_tcp = front + half
+            w_lo, w_hi, front, d_tcp = self._place_front(c, W, D, notes)
         width = w_hi - w_lo
-        if width > st.max_width:
-            return Evaluation(
-                c,
-                False,
-                f"{where}: {width * 1000:.1f} mm wide > {st.max_width * 1000:.1f} mm",
-                "width",
-                width=width,
-            )
-        taper = gc.taper(st, S, W, c.s)
-        if taper > MAX_TAPER:
-            return Evaluation(
-                c,
-                False,
-                f"{where}: the sides slope {np.degrees(np.arctan(taper)):.0f} deg under the "
-                "pads (a chord of a round outline slips out)",
-                "taper",
-                width=width,
-            )
+        failed = gk.shape_failure(st, c, where, S, W, width)
+        if failed is not None:
+            return failed
         w_mid = 0.5 * (w_lo + w_hi)
         tcp = c.R @ np.array([w_mid, c.s, d_tcp])
         if c.kind != "top":
             # The fingers and the gripper body behind them must clear the surface the
             # object stands on (the shelf board): its lowest point is the support.
-            low = self._lowest_gripper_z(c.R, tcp)
-            if low < st.z_bottom + st.support_margin:
-                return Evaluation(
-                    c,
-                    False,
-                    f"{where}: the gripper would touch the support "
-                    f"({(st.z_bottom + st.support_margin - low) * 1000:.0f} mm too low)",
-                    "support",
-                    width=width,
-                )
+            failed = gk.support_failure(st, c, where, tcp, width)
+            if failed is not None:
+                return failed
         surface = c.R @ np.array([w_mid, c.s, front])
         opening = min(width + 2.0 * st.clearance, st.stroke)
         boxes = gg.finger_boxes(
@@ -286,7 +198,99 @@ class GraspSearch:
             clearance=st.clearance,
             sweep=st.sweep,
         )
-        own = self._self_hits(c, fr, tcp, opening)
+        failed = self._clearance_failure(c, fr, where, tcp, opening, width, boxes)
+        if failed is not None:
+            return failed
+        if c.kind == "top":
+            # the checks above place the fingertips at ``tcp``; the TCP is the centre
+            # between the pads (robot config, simulator), half a pad length back
+            tcp = tcp - c.R[:, 2] * (st.fd / 2.0)
+        return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+
+    def _slab(self, c: Candidate, fr: _Frame) -> _Slab:
+        """(W, D, Z, S) of the points in a slab of finger width around the grasp line
+        (on the candidate's rim segment, when it has one)."""
+        hw = self.setup.fw / 2.0
+        i0, i1 = np.searchsorted(fr.S, [c.s - hw, c.s + hw])
+        W, D, Z, S = fr.W[i0:i1], fr.D[i0:i1], fr.Z[i0:i1], fr.S[i0:i1]
+        if c.segment is not None:
+            sel = (W >= c.segment[0] - 1e-9) & (W <= c.segment[1] + 1e-9)
+            W, D, Z, S = W[sel], D[sel], Z[sel], S[sel]
+        return W, D, Z, S
+
+    def _place_top(
+        self, c: Candidate, fr: _Frame, slab: _Slab, where: str, notes: list[str]
+    ) -> Evaluation | tuple[np.ndarray, np.ndarray, float, float, float, float]:
+        """A top grasp's (W, S within reach, w_lo, w_hi, front, d_tcp), or its rejection."""
+        st = self.setup
+        W, D, Z, S = slab
+        local_top = gg.quantiles(Z, (0.99,))[0]
+        # Fingertips just below the object's mid-height: a lying cylinder pinched on
+        # a chord above its equator is squeezed out downwards and rolls away when
+        # released. Within the pads' length, and above the object's bottom.
+        height = max(local_top - st.z_bottom, 0.0)
+        depth_in = min(
+            st.fd - PAD_MARGIN_M, 0.5 * height + PAD_MARGIN_M, height - st.support_margin
+        )
+        if depth_in < MIN_PINCH_M:
+            return Evaluation(
+                c,
+                False,
+                f"{where}: too flat to pinch ({2 * depth_in * 1000:.0f} mm high)",
+                "flat",
+            )
+        front, d_tcp = -local_top, -local_top + depth_in
+        band = Z >= local_top - TOP_BAND_M
+        top_w, top_z = W[band], Z[band]
+        reach = D <= d_tcp + 1e-9
+        W, S = W[reach], S[reach]
+        if W.size < MIN_SLAB_POINTS:
+            return Evaluation(c, False, f"{where}: too few points within finger reach", "points")
+        if c.segment is None:
+            w_lo, w_hi = self._hidden_extent(W, top_w, top_z, c.R[:, 0])
+        else:
+            w_lo, w_hi = float(W.min()), float(W.max())
+        raised = gc.pad_limit(st, c.s, fr.S, fr.W, fr.D, (w_lo, w_hi), d_tcp)
+        if raised is not None:  # the pads would land on a wider part below: pinch higher
+            if raised - front < MIN_PINCH_M:
+                return Evaluation(
+                    c, False, f"{where}: the pads would land on a wider part below", "self"
+                )
+            notes.append(f"pinched {(d_tcp - raised) * 1000:.0f} mm higher: pads clear")
+            d_tcp = raised
+        return W, S, w_lo, w_hi, front, d_tcp
+
+    def _place_front(
+        self, c: Candidate, W: np.ndarray, D: np.ndarray, notes: list[str]
+    ) -> tuple[float, float, float, float]:
+        """A front grasp's (w_lo, w_hi, front, d_tcp): the TCP half the object's depth
+        behind its front face."""
+        w_lo, w_hi = float(W.min()), float(W.max())
+        front = float(D.min())
+        width = w_hi - w_lo
+        top_half = self._top_half_depth(c.R)
+        if top_half is not None:
+            half = top_half
+        else:
+            half = 0.5 * min(width, 0.06)
+            notes.append("top face not in view: thickness assumed min(width, 60 mm)")
+        edge = (W <= w_lo + 0.003) | (W >= w_hi - 0.003)
+        half = max(half, gg.quantiles(D[edge], (0.5,))[0] - front, 0.005)
+        return w_lo, w_hi, front, front + half
+
+    def _clearance_failure(
+        self,
+        c: Candidate,
+        fr: _Frame,
+        where: str,
+        tcp: np.ndarray,
+        opening: float,
+        width: float,
+        boxes: gk.Boxes,
+    ) -> Evaluation | None:
+        """The object itself, the gripper body, a neighbour or the wrist camera in the way."""
+        st = self.setup
+        own = gk.self_hits(st, c, fr.S, fr.WSD, tcp, opening)
         if own >= MIN_OBSTACLE_HITS:
             return Evaluation(
                 c,
@@ -300,20 +304,8 @@ class GraspSearch:
         )
         if clash:
             return Evaluation(c, False, f"{where}: {clash}", "self", width=width)
-        hits = 0
-        if st.ob_pts.size:
-            ob = self._obstacles_in(c.R)  # sorted by S: slice the finger boxes' S range
-            hw = st.fw / 2.0 + st.clearance
-            j0, j1 = np.searchsorted(ob[:, 1], [c.s - hw - 1e-6, c.s + hw + 1e-6])
-            if j1 > j0:
-                hits = gg.count_in_boxes(ob[j0:j1] - c.R.T @ tcp, boxes)
-        if hits < MIN_OBSTACLE_HITS and st.ob_px.size:
-            corners = np.stack([gg.box_corners(lo, hi) @ c.R.T + tcp for lo, hi in boxes])
-            px = gg.project_boxes(corners, st.intrinsics, st.cam2base)
-            if px is not None:
-                hits += gg.pixels_in_polygons(
-                    px, st.ob_px, (st.intrinsics.height, st.intrinsics.width)
-                )
+        ob = self._obstacles_in(c.R) if st.ob_pts.size else None
+        hits = gk.obstacle_hits(st, c, ob, tcp, boxes)
         if hits >= MIN_OBSTACLE_HITS:
             return Evaluation(
                 c,
@@ -331,11 +323,7 @@ class GraspSearch:
                 "collision",
                 width=width,
             )
-        if c.kind == "top":
-            # the checks above place the fingertips at ``tcp``; the TCP is the centre
-            # between the pads (robot config, simulator), half a pad length back
-            tcp = tcp - c.R[:, 2] * (st.fd / 2.0)
-        return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+        return None
 
     def _camera_hits(self, R: np.ndarray, tcp: np.ndarray) -> int:
         """Obstacle points inside the wrist camera's box (enlarged by the clearance)."""
@@ -349,18 +337,6 @@ class GraspSearch:
         if j1 <= j0:
             return 0
         return gg.count_in_boxes(ob[j0:j1] - R.T @ tcp, [(lo, hi)])
-
-    def _lowest_gripper_z(self, R: np.ndarray, tcp: np.ndarray) -> float:
-        """Lowest base-frame z of the finger pads and the gripper body at ``tcp``."""
-        st = self.setup
-        half_s = max(st.fw / 2.0, st.palm_half_s if st.palm_setback < st.fd + 0.03 else 0.0)
-        # corners across the slab axis (S) at the TCP and at the body's front face
-        z = [
-            float((tcp + R[:, 1] * sgn * h)[2])
-            for sgn in (-1.0, 1.0)
-            for h in (st.fw / 2.0, half_s)
-        ]
-        return min(z)
 
     def summary(self, rejected: list[str]) -> list[str]:
         """Compact reasons: one line per strategy group (rejected candidates only)."""
