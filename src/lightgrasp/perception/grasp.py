@@ -28,34 +28,28 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import cv2
 import numpy as np
 
 from lightgrasp.config.robot import GripperConfig
-from lightgrasp.errors import DepthError, InputError, NoGraspError
+from lightgrasp.errors import NoGraspError
 from lightgrasp.geometry import (
     CameraIntrinsics,
-    deproject_pixels,
     make_transform,
     matrix_to_pose,
-    transform_points,
 )
 from lightgrasp.perception import grasp_geometry as gg
+from lightgrasp.perception import grasp_inputs as gi
 from lightgrasp.perception.grasp_search import Candidate, Evaluation, GraspSearch, Setup
 from lightgrasp.perception.points import (
     ObjectPoints,
     check_inputs,
     object_points,
-    pixel_point,
     require_points,
 )
-from lightgrasp.perception.pose2d import ObjectPose2D, check_mask, estimate_pose
+from lightgrasp.perception.pose2d import ObjectPose2D, estimate_pose
 from lightgrasp.perception.posture import (
-    POSTURES,
     PostureResult,
-    classify_posture,
     horizontal_axes,
-    posture_from_points,
 )
 
 
@@ -90,46 +84,6 @@ class Grasp:
     def from_above(self) -> bool:
         """True for a top grasp: the approach points down (more than 60 deg below level)."""
         return bool(self.approach[2] < -0.5)
-
-
-def _check_unit_horizontal(v: Sequence[float], name: str) -> np.ndarray:
-    a = np.asarray(v, dtype=float)
-    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) < 1e-9:
-        raise InputError(f"{name} must be 3 finite numbers, not all zero, got {v!r}")
-    a = a / np.linalg.norm(a)
-    if abs(a[2]) > 1e-6:
-        raise InputError(f"{name} must be horizontal (z = 0) in the base frame, got {v!r}")
-    return a
-
-
-def _obstacle_data(
-    obstacles: np.ndarray | None,
-    depth: np.ndarray,
-    intrinsics: CameraIntrinsics,
-    cam2base: np.ndarray,
-    min_depth: float,
-    max_depth: float,
-    max_points: int = 2000,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Obstacle points with depth (M, 3 base) and pixels without depth (K, 2)."""
-    if obstacles is None:
-        return np.zeros((0, 3)), np.zeros((0, 2), int)
-    ob = check_mask(obstacles, name="obstacles")
-    if ob.shape != depth.shape:
-        raise InputError(f"obstacles shape {ob.shape} does not match depth shape {depth.shape}")
-    bx, by, bw, bh = cv2.boundingRect(ob)
-    vv, uu = np.nonzero(ob[by : by + bh, bx : bx + bw])
-    vv, uu = vv + by, uu + bx
-    z = depth[vv, uu]
-    with np.errstate(invalid="ignore"):
-        ok = np.isfinite(z) & (z >= min_depth) & (z <= max_depth)
-    no_depth = np.stack([uu[~ok], vv[~ok]], axis=1)
-    uu, vv, z = uu[ok], vv[ok], z[ok]
-    if z.size > max_points:
-        step = int(np.ceil(z.size / max_points))
-        uu, vv, z = uu[::step], vv[::step], z[::step]
-    P_cam = deproject_pixels(np.stack([uu, vv], axis=1), z, intrinsics)
-    return transform_points(cam2base, P_cam) if z.size else np.zeros((0, 3)), no_depth
 
 
 def _rolls(
@@ -295,58 +249,60 @@ def prepare_grasp_problem(
     already has them, from :func:`object_points` with this ``pose2d`` (required then),
     depth, camera, depth range and ``max_points``; else they are computed here.
     """
-    if posture is not None and posture not in POSTURES:
-        raise InputError(f"posture must be None or one of {POSTURES}, got {posture!r}")
-    approach = _check_unit_horizontal(approach_upright, "approach_upright")
-    for name, val in (("pregrasp_distance", pregrasp_distance), ("search_step", search_step)):
-        if not np.isfinite(val) or val < 0 or (name == "search_step" and val <= 0):
-            raise InputError(f"{name} must be finite and positive, got {val!r}")
-    if not (0 <= min_depth < max_depth):
-        raise InputError(f"need 0 <= min_depth < max_depth, got {min_depth}, {max_depth}")
-    if points is not None and pose2d is None:
-        raise InputError("plan_grasp: points need the pose2d they were computed from")
+    approach = gi.check_search_args(
+        posture, approach_upright, pregrasp_distance, search_step, min_depth, max_depth,
+        points is not None and pose2d is None,
+    )  # fmt: skip
     if pose2d is None:
         pose2d = estimate_pose(mask, enhanced_distance_px=enhanced_distance_px)
     d, c2b = check_inputs(pose2d, depth, intrinsics, cam2base)
-    kw = {"min_depth": min_depth, "max_depth": max_depth}
     pts = points
     if pts is None:
-        pts = object_points(pose2d, d, intrinsics, c2b, max_points=max_points, **kw)
+        pts = object_points(
+            pose2d, d, intrinsics, c2b, max_points=max_points, min_depth=min_depth,
+            max_depth=max_depth,
+        )  # fmt: skip
     require_points(pts)
     notes = list(pose2d.notes)
     posture_res: PostureResult | None = None
     major, _minor, elong = horizontal_axes(pts.P_base)
+    rng = (min_depth, max_depth)
     if posture is None:
-        if posture_method == "depth":
-            posture_res = posture_from_points(pts, major=major)
-        else:
-            posture_res = classify_posture(
-                mask,
-                d,
-                intrinsics,
-                c2b,
-                method=posture_method,
-                pose2d=pose2d,
-                min_depth=min_depth,
-                max_depth=max_depth,
-            )
+        posture_res = gi.classify(mask, d, intrinsics, c2b, pts, pose2d, major, posture_method, rng)
         posture = posture_res.posture
-    try:
-        P_c = pixel_point(d, *pose2d.centroid, intrinsics, c2b, **kw)
-    except DepthError:
-        P_c = np.median(pts.P_base, axis=0)
-        notes.append("no valid depth at the centroid: using the points' median")
-    r2, r3, roll, source, long_axis, _ = _rolls(
-        pose2d, posture, pts.P_base, approach, c2b, major, elong
-    )
-    ob_pts, ob_px = _obstacle_data(obstacles, d, intrinsics, c2b, min_depth, max_depth)
+    P_c = gi.centre_point(d, pose2d, intrinsics, c2b, pts, rng, notes)
+    rolls = _rolls(pose2d, posture, pts.P_base, approach, c2b, major, elong)
+    ob_pts, ob_px = gi.obstacle_data(obstacles, d, intrinsics, c2b, min_depth, max_depth)
     setup = Setup.build(
         pts, P_c, gripper, ob_pts, ob_px, intrinsics, c2b, pregrasp_distance, search_step
     )
     if camera_box is not None:
         setup = dataclasses.replace(setup, cam_box=gg.check_box(camera_box, "camera_box"))
+    return _problem(
+        GraspSearch(setup), posture, approach, rolls, pose2d, posture_res, notes,
+        intrinsics, c2b, pregrasp_distance,
+    )  # fmt: skip
+
+
+_Rolls = tuple[float, float | None, float, str, np.ndarray, float]
+
+
+def _problem(
+    search: GraspSearch,
+    posture: str,
+    approach: np.ndarray,
+    rolls: _Rolls,
+    pose2d: ObjectPose2D,
+    posture_res: PostureResult | None,
+    notes: list[str],
+    intrinsics: CameraIntrinsics,
+    cam2base: np.ndarray,
+    pregrasp_distance: float,
+) -> GraspProblem:
+    """The :class:`GraspProblem` of a prepared search, with ``rolls`` from :func:`_rolls`."""
+    r2, r3, roll, source, long_axis, _ = rolls
     return GraspProblem(
-        search=GraspSearch(setup),
+        search=search,
         posture=posture,
         approach=approach,
         roll=roll,
@@ -358,7 +314,7 @@ def prepare_grasp_problem(
         posture_result=posture_res,
         notes=tuple(notes),
         intrinsics=intrinsics,
-        cam2base=c2b,
+        cam2base=cam2base,
         pregrasp_distance=pregrasp_distance,
     )
 
