@@ -42,9 +42,6 @@ from lightgrasp.perception import grasp_inputs as gi
 from lightgrasp.perception.grasp_search import Candidate, Evaluation, GraspSearch, Setup
 from lightgrasp.perception.points import (
     ObjectPoints,
-    check_inputs,
-    object_points,
-    require_points,
 )
 from lightgrasp.perception.pose2d import ObjectPose2D, estimate_pose
 from lightgrasp.perception.posture import (
@@ -255,18 +252,11 @@ def prepare_grasp_problem(
     )  # fmt: skip
     if pose2d is None:
         pose2d = estimate_pose(mask, enhanced_distance_px=enhanced_distance_px)
-    d, c2b = check_inputs(pose2d, depth, intrinsics, cam2base)
-    pts = points
-    if pts is None:
-        pts = object_points(
-            pose2d, d, intrinsics, c2b, max_points=max_points, min_depth=min_depth,
-            max_depth=max_depth,
-        )  # fmt: skip
-    require_points(pts)
+    rng = (min_depth, max_depth)
+    d, c2b, pts = gi.object_inputs(pose2d, depth, intrinsics, cam2base, points, max_points, rng)
     notes = list(pose2d.notes)
     posture_res: PostureResult | None = None
     major, _minor, elong = horizontal_axes(pts.P_base)
-    rng = (min_depth, max_depth)
     if posture is None:
         posture_res = gi.classify(mask, d, intrinsics, c2b, pts, pose2d, major, posture_method, rng)
         posture = posture_res.posture

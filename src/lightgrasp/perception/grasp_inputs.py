@@ -11,7 +11,13 @@ import numpy as np
 
 from lightgrasp.errors import DepthError, InputError
 from lightgrasp.geometry import CameraIntrinsics, deproject_pixels, transform_points
-from lightgrasp.perception.points import ObjectPoints, pixel_point
+from lightgrasp.perception.points import (
+    ObjectPoints,
+    check_inputs,
+    object_points,
+    pixel_point,
+    require_points,
+)
 from lightgrasp.perception.pose2d import ObjectPose2D, check_mask
 from lightgrasp.perception.posture import (
     POSTURES,
@@ -52,6 +58,26 @@ def check_search_args(
     if points_without_pose:
         raise InputError("plan_grasp: points need the pose2d they were computed from")
     return approach
+
+
+def object_inputs(
+    pose2d: ObjectPose2D,
+    depth: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    cam2base: np.ndarray,
+    points: ObjectPoints | None,
+    max_points: int,
+    depth_range: tuple[float, float],
+) -> tuple[np.ndarray, np.ndarray, ObjectPoints]:
+    """Checked (depth, cam2base) and the object's points: ``points`` when given, else
+    computed; raises :class:`DepthError` when there are too few."""
+    d, c2b = check_inputs(pose2d, depth, intrinsics, cam2base)
+    kw = {"min_depth": depth_range[0], "max_depth": depth_range[1]}
+    pts = points
+    if pts is None:
+        pts = object_points(pose2d, d, intrinsics, c2b, max_points=max_points, **kw)
+    require_points(pts)
+    return d, c2b, pts
 
 
 def classify(
