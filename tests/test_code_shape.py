@@ -17,9 +17,6 @@ LIMIT = 60
 # path relative to src/ :: qualified name (outer function or class first)
 ALLOWED = frozenset(
     {
-        "lightgrasp/perception/grasp.py::plan_grasp",
-        "lightgrasp/perception/grasp_search.py::GraspSearch._evaluate",
-        "lightgrasp/perception/models/session.py::open_session",
         "lightgrasp/cli/bench.py::register",
         "lightgrasp/cli/bench.py::run",
     }

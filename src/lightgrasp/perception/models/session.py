@@ -134,42 +134,11 @@ def open_session(
     one (1, 3, H, W) float image.
     """
     p = require_file(path, role)
-    try:
-        import onnxruntime as ort
-    except ImportError as exc:
-        raise ModelNotInstalledError(
-            "onnxruntime is not installed: pip install onnxruntime"
-        ) from exc
-    if int(threads) < 1:
-        raise InputError(f"threads must be >= 1, got {threads}")
-    opts = ort.SessionOptions()
-    opts.intra_op_num_threads = int(threads)
-    opts.inter_op_num_threads = 1
-    opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
-    opts.log_severity_level = 3
-    try:
-        sess = ort.InferenceSession(
-            str(p), sess_options=opts, providers=list(providers or ["CPUExecutionProvider"])
-        )
-    except Exception as exc:  # onnxruntime raises its own Fail / InvalidGraph types
-        raise ModelFormatError(f"{role} model {p} cannot be loaded by onnxruntime: {exc}") from exc
+    sess = _load(p, role, threads, providers)
     inputs = sess.get_inputs()
-    if len(inputs) != 1:
-        raise ModelFormatError(
-            f"{role} model {p}: expected one image input, got {[i.name for i in inputs]}"
-        )
-    ishape = _shape(inputs[0].shape)
-    if len(ishape) != 4 or ishape[1] not in (3, None) or inputs[0].type != "tensor(float)":
-        raise ModelFormatError(
-            f"{role} model {p}: expected a (1, 3, H, W) float input, got {inputs[0].shape} "
-            f"{inputs[0].type}"
-        )
+    ishape = _image_input_shape(inputs, role, p)
     meta = dict(sess.get_modelmeta().custom_metadata_map)
-    names: tuple[str, ...] | None = tuple(class_names) if class_names is not None else None
-    if names is None and "names" in meta:
-        names = _names_from_metadata(meta["names"])
-    if names is None:
-        names = sidecar_names(p)
+    names = _class_names(class_names, meta, p)
     size = tuple(int(v) for v in input_size) if input_size else _input_size(ishape, meta, p)
     if ishape[2] is not None and (size[0], size[1]) != (ishape[2], ishape[3]):
         raise ModelFormatError(f"{role} model {p} has a fixed input {ishape}, not {size}")
@@ -186,3 +155,54 @@ def open_session(
         metadata=meta,
     )
     return sess, info
+
+
+def _load(p: Path, role: str, threads: int, providers: Sequence[str] | None) -> Any:
+    """An onnxruntime session of ``p``: ``threads`` intra-op, one inter-op, sequential."""
+    try:
+        import onnxruntime as ort
+    except ImportError as exc:
+        raise ModelNotInstalledError(
+            "onnxruntime is not installed: pip install onnxruntime"
+        ) from exc
+    if int(threads) < 1:
+        raise InputError(f"threads must be >= 1, got {threads}")
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = int(threads)
+    opts.inter_op_num_threads = 1
+    opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    opts.log_severity_level = 3
+    try:
+        return ort.InferenceSession(
+            str(p), sess_options=opts, providers=list(providers or ["CPUExecutionProvider"])
+        )
+    except Exception as exc:  # onnxruntime raises its own Fail / InvalidGraph types
+        raise ModelFormatError(f"{role} model {p} cannot be loaded by onnxruntime: {exc}") from exc
+
+
+def _image_input_shape(inputs: Sequence[Any], role: str, p: Path) -> tuple[int | None, ...]:
+    """The shape of the model's one input, checked to be a (1, 3, H, W) float image."""
+    if len(inputs) != 1:
+        raise ModelFormatError(
+            f"{role} model {p}: expected one image input, got {[i.name for i in inputs]}"
+        )
+    ishape = _shape(inputs[0].shape)
+    if len(ishape) != 4 or ishape[1] not in (3, None) or inputs[0].type != "tensor(float)":
+        raise ModelFormatError(
+            f"{role} model {p}: expected a (1, 3, H, W) float input, got {inputs[0].shape} "
+            f"{inputs[0].type}"
+        )
+    return ishape
+
+
+def _class_names(
+    given: Sequence[str] | None, meta: dict[str, str], p: Path
+) -> tuple[str, ...] | None:
+    """Class names from ``given``, else the ONNX metadata, else a sidecar (see the
+    module doc); None without any."""
+    names: tuple[str, ...] | None = tuple(given) if given is not None else None
+    if names is None and "names" in meta:
+        names = _names_from_metadata(meta["names"])
+    if names is None:
+        names = sidecar_names(p)
+    return names
