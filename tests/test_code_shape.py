@@ -1,9 +1,7 @@
 """Every function in ``src/`` is shorter than 60 lines (def line to last line, as
 ``ast`` counts ``end_lineno - lineno + 1``; nested functions and methods count inside
-the function that holds them, and on their own).
-
-``ALLOWED`` names the few functions still being split elsewhere; remove an entry once
-its function is under the limit (a test fails while an entry is no longer needed).
+the function that holds them, and on their own). ``ALLOWED`` would name a function
+being split elsewhere (empty: every function is under the limit).
 """
 
 from __future__ import annotations
@@ -15,13 +13,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 LIMIT = 60
 
 # path relative to src/ :: qualified name (outer function or class first)
-ALLOWED = frozenset(
-    {
-        "lightgrasp/perception/grasp.py::prepare_grasp_problem",
-        "lightgrasp/perception/grasp_search.py::GraspSearch._evaluate",
-        "lightgrasp/perception/models/session.py::open_session",
-    }
-)
+ALLOWED: frozenset[str] = frozenset()
 
 
 def function_lengths(source: str) -> dict[str, int]:
