@@ -217,12 +217,10 @@ def above_pose(place: np.ndarray, m: MotionConfig) -> np.ndarray:
 def back_off_pose(
     place: np.ndarray, approach: np.ndarray, from_above: bool, m: MotionConfig
 ) -> np.ndarray:
-    """After the release: up (top grasp) or back along the approach and a little up."""
-    back = place.copy()
-    if from_above:
-        back[2, 3] += m.pregrasp_distance_m
-    else:
-        back[:3, 3] -= m.pregrasp_distance_m * approach
+    """After the release: the retreat move from the place pose (up for a top grasp, back
+    along the approach otherwise), a front grasp also rising ``return_rise_m``."""
+    back = retreat_pose(place, approach, from_above, m)
+    if not from_above:
         back[2, 3] += m.return_rise_m
     return back
 
