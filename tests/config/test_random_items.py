@@ -126,3 +126,29 @@ def test_a_drawn_catalogue_survives_pickling_for_the_bench_workers() -> None:
     back = pickle.loads(pickle.dumps(rc.catalogue))
     assert back == rc.catalogue
     assert [i.name for i in back.items] == [i.name for i in rc.catalogue.items]
+
+
+def test_families_restrict_the_draw_and_drop_levels_they_cannot_serve() -> None:
+    """A training catalogue with families held out never draws them; ring and blister
+    serve only Level 3, so a held-out-family catalogue is all Level 3."""
+    train = ("box", "can_jar", "bottle", "tube", "pouch", "odd")
+    for seed in range(5):
+        rc = random_catalogue(seed, 16, families=train)
+        assert set(rc.families.values()) <= set(train)
+    held = random_catalogue(3, 6, families=("ring", "blister"))
+    assert set(held.families.values()) <= {"ring", "blister"}
+    assert {i.level for i in held.catalogue.items} == {3}
+
+
+@pytest.mark.parametrize(
+    ("families", "match"),
+    [(("sock",), "unknown item families"), ((), "unknown item families")],
+)
+def test_bad_families(families, match) -> None:
+    with pytest.raises(InputError, match=match):
+        random_catalogue(1, 16, families=families)
+
+
+def test_families_serving_none_of_the_levels() -> None:
+    with pytest.raises(InputError, match="serve none of the levels"):
+        random_catalogue(1, 6, families=("ring",), levels=(1, 2))

@@ -3,6 +3,7 @@ data.yaml, contact sheet, merge."""
 
 from __future__ import annotations
 
+import json
 import shutil
 
 import cv2
@@ -168,3 +169,47 @@ def test_local_workers_render_the_serial_frames(tiny, tmp_path) -> None:
         assert mine == sorted(p.name for p in (tiny / sub).iterdir() if p.is_file()), sub
         for name in mine:
             assert (tmp_path / sub / name).read_bytes() == (tiny / sub / name).read_bytes()
+
+
+def test_random_items_give_a_new_catalogue_every_block(tmp_path) -> None:
+    """--random-items: frames of one block share a procedural catalogue, the next block
+    has another; every label is also in det-objects as class 0; the catalogue seeds are
+    far from the benchmark's --random-items seeds."""
+    from lightgrasp.config.random_items import family_of
+    from lightgrasp.data.generate import CATALOGUE_SEED_OFFSET
+
+    out = tmp_path / "objects"
+    fams = ("box", "bottle", "can_jar")
+    opts = GenerateOptions(
+        out=out, split="train", num=3, seed=SEED, random_items=8, random_block=2, families=fams
+    )
+    generate(opts, show_progress=False)
+    metas = [
+        json.loads((out / "meta" / "train" / f"train_{i:07d}.json").read_text()) for i in range(3)
+    ]
+    seeds = [m["catalogue_seed"] for m in metas]
+    assert seeds[0] == seeds[1] != seeds[2]
+    assert min(seeds) >= CATALOGUE_SEED_OFFSET
+    names = {lb["name"] for m in metas for lb in m["labels"]}
+    assert names and {family_of(n) for n in names} <= set(fams)
+    for i in range(3):
+        det = parse_label_file(label_path(out, "det-objects", "train", i).read_text())
+        seg = parse_label_file(label_path(out, "seg", "train", i).read_text())
+        assert len(det) == len(seg) == len(metas[i]["labels"])
+        assert {c for c, _ in det} <= {0}
+    assert "nc: 1" in (out / "det-objects" / "data.yaml").read_text()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"random_items": 8, "items_config": "configs/items.yaml"}, "exclude each other"),
+        ({"families": ("box",)}, "needs --random-items"),
+        ({"random_items": 8, "families": ("sock",)}, "unknown item families"),
+        ({"random_items": -1}, "random_items must be"),
+        ({"random_items": 8, "random_block": 0}, "random_block must be"),
+    ],
+)
+def test_bad_random_item_options(tmp_path, kwargs, match) -> None:
+    with pytest.raises(InputError, match=match):
+        GenerateOptions(out=tmp_path, split="train", num=1, **kwargs)

@@ -88,6 +88,15 @@ def worker_cached(
     return _CACHE[key][0]
 
 
+def drop_worker_cached(which: Callable[[Hashable], bool]) -> None:
+    """Close and forget this process's cached values whose key ``which`` selects (e.g.
+    the renderer of a previous block of frames)."""
+    for key in [k for k in _CACHE if which(k)]:
+        value, close = _CACHE.pop(key)
+        if close is not None:
+            close(value)
+
+
 def clear_worker_cache() -> None:
     """Close and forget every cached value of this process."""
     while _CACHE:

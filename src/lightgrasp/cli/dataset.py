@@ -60,6 +60,22 @@ def register(subparsers: Any) -> None:
     p.add_argument("--world-config", default=None, help="world YAML")
     p.add_argument("--task-config", default=None, help="task YAML")
     p.add_argument("--items-config", default=None, help="item catalogue YAML")
+    p.add_argument(
+        "--random-items",
+        type=int,
+        default=0,
+        metavar="N",
+        help="render procedural products instead of the catalogue: a new catalogue of N "
+        "items (`lightgrasp items random`) every --random-block frames",
+    )
+    p.add_argument(
+        "--random-block", type=int, default=50, help="frames per procedural catalogue (50)"
+    )
+    p.add_argument(
+        "--families",
+        default=None,
+        help="comma-separated procedural families to draw (default all; e.g. hold some out)",
+    )
     add_executor_args(p, workers=False)
     p.set_defaults(func=run)
     sub = p.add_subparsers(dest="dataset_command", metavar="SUBCOMMAND")
@@ -162,6 +178,9 @@ def run(args: argparse.Namespace) -> int:
             items_config=args.items_config,
             save_depth=args.save_depth,
             executor=executor,
+            random_items=args.random_items,
+            random_block=args.random_block,
+            families=_families(args.families),
         )
         for split, num in sizes
     ]
@@ -182,13 +201,21 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _families(text: str | None) -> tuple[str, ...] | None:
+    if text is None:
+        return None
+    from lightgrasp.config.random_items import check_families
+
+    return check_families(text.split(","))
+
+
 def _sheet(out: Path, split: str, args: argparse.Namespace) -> None:
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.data.config import load_dataset_config
     from lightgrasp.data.sheet import contact_sheet, write_contact_sheet
 
     cfg = load_dataset_config(args.config).sheet
-    names = load_item_catalogue(args.items_config).names()
+    names = ("object",) if args.random_items else load_item_catalogue(args.items_config).names()
     sheet = contact_sheet(
         out, split, names, columns=cfg.columns, rows=cfg.rows, thumb_width=cfg.thumb_width
     )

@@ -51,7 +51,9 @@ def register(subparsers: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--data", required=True, help="dataset folder (or a data.yaml)")
-    p.add_argument("--model", required=True, choices=("det", "seg", "seg-items", "seg-crops"))
+    p.add_argument(
+        "--model", required=True, choices=("det", "seg", "seg-items", "seg-crops", "det-objects")
+    )
     p.add_argument("--imgsz", type=int, default=320, help="training image size (default 320)")
     p.add_argument("--epochs", type=int, default=15, help="epochs (default 15)")
     p.add_argument("--out", required=True, help="model path without extension, e.g. models/x")

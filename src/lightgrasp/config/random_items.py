@@ -117,9 +117,14 @@ def _fits(row: Sequence[Drawn], row_length_mm: float, min_gap_mm: float) -> bool
 
 
 def _draw_level(
-    rng: np.random.Generator, level: int, n: int, row_length_mm: float, min_gap_mm: float
+    rng: np.random.Generator,
+    level: int,
+    n: int,
+    row_length_mm: float,
+    min_gap_mm: float,
+    families: Sequence[str] | None = None,
 ) -> list[Drawn]:
-    fams = list(LEVEL_FAMILIES[level])
+    fams = [f for f in LEVEL_FAMILIES[level] if families is None or f in families]
     order = [fams[i] for i in rng.permutation(len(fams))]
     row = [BUILDERS[order[k % len(order)]](rng, level) for k in range(n)]
     for _ in range(_MAX_REDRAWS):
@@ -132,6 +137,27 @@ def _draw_level(
     )
 
 
+def check_families(families: Sequence[str]) -> tuple[str, ...]:
+    """Family names, checked against the generator's families (InputError otherwise)."""
+    out = tuple(dict.fromkeys(str(f).strip() for f in families if str(f).strip()))
+    unknown = [f for f in out if f not in FAMILIES]
+    if unknown or not out:
+        raise InputError(
+            f"unknown item families {unknown or list(families)}: choose from {list(FAMILIES)}"
+        )
+    return out
+
+
+def _levels_served(levels: Sequence[int], families: Sequence[str] | None) -> tuple[int, ...]:
+    if families is None:
+        return tuple(levels)
+    fams = check_families(families)
+    served = tuple(lv for lv in levels if set(LEVEL_FAMILIES.get(lv, ())) & set(fams))
+    if not served:
+        raise InputError(f"families {list(fams)} serve none of the levels {list(levels)}")
+    return served
+
+
 def random_catalogue(
     seed: int,
     count: int,
@@ -139,22 +165,27 @@ def random_catalogue(
     levels: Sequence[int] = (1, 2, 3),
     row_length_m: float = 1.20,
     min_gap_m: float = 0.05,
+    families: Sequence[str] | None = None,
 ) -> RandomCatalogue:
     """Draw ``count`` products for ``levels`` (see the module doc); every level's items
-    fit a shelf row of ``row_length_m`` with ``min_gap_m`` between them."""
+    fit a shelf row of ``row_length_m`` with ``min_gap_m`` between them. ``families``:
+    draw only from these (e.g. a training set with some families held out); the levels
+    that none of them serves are dropped."""
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InputError(f"seed must be a non-negative integer, got {seed!r}")
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 200:
         raise InputError(f"count must be an integer in [1, 200], got {count!r}")
     if not (row_length_m > 0 and min_gap_m >= 0):
         raise InputError(f"need row_length_m > 0, min_gap_m >= 0: {row_length_m}, {min_gap_m}")
+    allowed = None if families is None else check_families(families)
+    levels = _levels_served(levels, allowed)
     counts = level_counts(count, levels)
     rng = np.random.default_rng([int(seed), 15])
     items: dict[str, Any] = {}
     families: dict[str, str] = {}
     serial: dict[str, int] = {}
     for level in sorted(counts):
-        row = _draw_level(rng, level, counts[level], row_length_m * 1000, min_gap_m * 1000)
+        row = _draw_level(rng, level, counts[level], row_length_m * 1000, min_gap_m * 1000, allowed)
         for d in row:
             serial[d.family] = serial.get(d.family, 0) + 1
             name = f"{d.family}_{serial[d.family]:02d}"

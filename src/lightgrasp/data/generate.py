@@ -13,11 +13,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from lightgrasp.bench.executor import ExecutorSpec, Job, run_jobs, worker_cached
+from lightgrasp.bench.executor import (
+    ExecutorSpec,
+    Job,
+    drop_worker_cached,
+    run_jobs,
+    worker_cached,
+)
 from lightgrasp.data.config import load_dataset_config
 from lightgrasp.data.layout import (
     TASKS,
@@ -51,6 +57,9 @@ class GenerateOptions:
     items_config: str | None = None
     save_depth: bool = False
     executor: ExecutorSpec | None = None  # default: ``workers`` local processes
+    random_items: int = 0  # > 0: a new procedural catalogue of this size every block
+    random_block: int = 50  # frames per procedural catalogue
+    families: tuple[str, ...] | None = None  # procedural families to draw (None: all)
 
     def executor_spec(self) -> ExecutorSpec:
         return self.executor or ExecutorSpec(workers=self.workers)
@@ -65,10 +74,36 @@ class GenerateOptions:
             or not (1 <= self.workers <= 64)
         ):
             raise InputError(f"workers must be an integer in [1, 64], got {self.workers!r}")
+        self._check_random()
         if self.out_size is not None:
             w, h = self.out_size
             if not (32 <= w <= 4096 and 32 <= h <= 4096):
                 raise InputError(f"image size must be within 32..4096 pixels, got {w}x{h}")
+
+    def _check_random(self) -> None:
+        for name, lo, hi in (("random_items", 0, 200), ("random_block", 1, 100_000)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+                raise InputError(f"{name} must be an integer in [{lo}, {hi}], got {v!r}")
+        if self.random_items and self.items_config is not None:
+            raise InputError("--random-items and --items-config exclude each other")
+        if self.families is not None and not self.random_items:
+            raise InputError("--families needs --random-items")
+        if self.families is not None:
+            from lightgrasp.config.random_items import check_families
+
+            check_families(self.families)
+
+
+def catalogue_seed(seed: int, split: str, block: int) -> int:
+    """The procedural catalogue seed of one block of frames: disjoint per dataset seed and
+    split, and far above the benchmark's ``--random-items`` seeds (a dataset never
+    renders a benchmark catalogue)."""
+    return CATALOGUE_SEED_OFFSET + (3 * seed + SPLITS.index(split)) * 100_000 + block
+
+
+#: Procedural catalogue seeds of datasets start here (benchmark seeds are far below).
+CATALOGUE_SEED_OFFSET = 50_000_000
 
 
 def parse_size(text: str | None) -> tuple[int, int] | None:
@@ -85,10 +120,30 @@ def parse_size(text: str | None) -> tuple[int, int] | None:
 
 
 # ---------------------------------------------------------------------- jobs
-def _renderer_key(opts: GenerateOptions) -> tuple[Any, ...]:
+def _block_seed(opts: GenerateOptions, index: int) -> int | None:
+    if not opts.random_items:
+        return None
+    return catalogue_seed(opts.seed, opts.split, index // opts.random_block)
+
+
+def _catalogue(opts: GenerateOptions, index: int) -> Any:
+    """The catalogue frame ``index`` is rendered with: the configured one, or the
+    procedural catalogue of its block."""
+    from lightgrasp.config.items import load_item_catalogue
+    from lightgrasp.config.random_items import random_catalogue
+
+    block_seed = _block_seed(opts, index)
+    if block_seed is None:
+        return load_item_catalogue(opts.items_config)
+    return random_catalogue(block_seed, opts.random_items, families=opts.families).catalogue
+
+
+def _renderer_key(opts: GenerateOptions, index: int = 0) -> tuple[Any, ...]:
     """What a renderer depends on (not the split, count, workers or shard)."""
     return (
         "frame-renderer",
+        opts.random_items,
+        _block_seed(opts, index),
         opts.config_path,
         opts.robot_config,
         opts.world_config,
@@ -99,8 +154,7 @@ def _renderer_key(opts: GenerateOptions) -> tuple[Any, ...]:
     )
 
 
-def _make_renderer(opts: GenerateOptions) -> Any:
-    from lightgrasp.config.items import load_item_catalogue
+def _make_renderer(opts: GenerateOptions, index: int) -> Any:
     from lightgrasp.config.robot import load_robot_config
     from lightgrasp.config.task import load_task_config
     from lightgrasp.config.world import load_world_config
@@ -111,7 +165,7 @@ def _make_renderer(opts: GenerateOptions) -> Any:
         robot_cfg=load_robot_config(opts.robot_config),
         world_cfg=load_world_config(opts.world_config),
         task_cfg=load_task_config(opts.task_config),
-        catalogue=load_item_catalogue(opts.items_config),
+        catalogue=_catalogue(opts, index),
         out_size=opts.out_size,
         with_depth=opts.save_depth,
     )
@@ -121,9 +175,15 @@ def render_frame(job: tuple[GenerateOptions, int]) -> tuple[Any, float]:
     """The job of one frame: render it with this process's renderer; returns the sample
     (written by the driver, so Ray nodes need no shared disk) and the seconds taken."""
     opts, index = job
-    renderer = worker_cached(_renderer_key(opts), lambda: _make_renderer(opts), _close)
+    key = _renderer_key(opts, index)
+    if opts.random_items:
+        drop_worker_cached(lambda k: k[:2] == key[:2] and k != key)  # one block at a time
+    renderer = worker_cached(key, lambda: _make_renderer(opts, index), _close)
     t0 = time.perf_counter()
     sample = renderer.render(opts.split, index, opts.seed)
+    seed = _block_seed(opts, index)
+    if seed is not None:
+        sample = replace(sample, meta=dict(sample.meta, catalogue_seed=seed))
     return sample, time.perf_counter() - t0
 
 
@@ -148,7 +208,7 @@ def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, 
     from lightgrasp.config.items import load_item_catalogue
 
     cfg = load_dataset_config(opts.config_path)  # validate before starting processes
-    class_names = load_item_catalogue(opts.items_config).names()
+    class_names = _class_names(opts)
     prepare_root(opts.out)
     summary = read_summary(opts.out)
     if summary.get("seed", opts.seed) != opts.seed:
@@ -183,6 +243,9 @@ def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, 
         "executor": opts.executor_spec().describe(),
         "s_per_frame_wall": round(wall / len(todo), 4) if todo else None,
         "s_per_frame_process": round(sum(per_frame) / len(per_frame), 4) if per_frame else None,
+        "random_items": opts.random_items,
+        "random_block": opts.random_block if opts.random_items else None,
+        "families": list(opts.families) if opts.families else None,
     }
     runs = list(summary.get("runs", []))
     runs.append(stats)
@@ -200,6 +263,14 @@ def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, 
     )
     write_summary(opts.out, summary)
     return stats
+
+
+def _class_names(opts: GenerateOptions) -> tuple[str, ...]:
+    """The det / seg-items class names; a procedural dataset has no fixed names (each block
+    its own catalogue), so its class-aware label sets name the one class "object"."""
+    from lightgrasp.config.items import load_item_catalogue
+
+    return ("object",) if opts.random_items else load_item_catalogue(opts.items_config).names()
 
 
 def merge(dest: Path, sources: Iterable[Path], class_names: tuple[str, ...]) -> dict[str, int]:

@@ -14,6 +14,8 @@
                   (class-agnostic segmenter: one class "object", polygons)
       seg-items/  images/... (links), labels/..., data.yaml
                   (one-stage segmenter: the 16 classes, polygons)
+      det-objects/ images/... (links), labels/..., data.yaml
+                  (class-agnostic detector: one class "object", boxes)
       dataset.json                             generator config, counts, timings
       contact_sheet.png
 
@@ -41,8 +43,10 @@ from lightgrasp.io import atomic_write_bytes, atomic_write_text
 if TYPE_CHECKING:
     from lightgrasp.data.render import FrameSample
 
-TASKS: tuple[str, ...] = ("det", "seg", "seg-items")
-"""Label sets: detector (16 classes), class-agnostic segmenter, one-stage segmenter."""
+TASKS: tuple[str, ...] = ("det", "seg", "seg-items", "det-objects")
+"""Label sets: detector (16 classes), class-agnostic segmenter, one-stage segmenter,
+class-agnostic detector (every labelled object is class 0 ``object``)."""
+AGNOSTIC_TASKS = ("seg", "det-objects")
 
 
 def image_path(root: Path, split: str, index: int, fmt: str) -> Path:
@@ -133,7 +137,13 @@ def write_frame(root: Path, sample: FrameSample, *, fmt: str, quality: int) -> N
     det = "".join(detection_line(lb) + "\n" for lb in sample.labels)
     seg = "".join(segmentation_line(lb, class_id=0) + "\n" for lb in sample.labels)
     seg_items = "".join(segmentation_line(lb) + "\n" for lb in sample.labels)
-    for task, text in (("det", det), ("seg", seg), ("seg-items", seg_items)):
+    objects = "".join(detection_line(lb, class_id=0) + "\n" for lb in sample.labels)
+    for task, text in (
+        ("det", det),
+        ("seg", seg),
+        ("seg-items", seg_items),
+        ("det-objects", objects),
+    ):
         atomic_write_text(label_path(root, task, s, i), text)
     stem = frame_stem(s, i)
     atomic_write_bytes(root / "instances" / s / f"{stem}.png", encode_png(sample.instances))
@@ -151,7 +161,7 @@ def data_yaml(root: Path, task: str, class_names: tuple[str, ...]) -> str:
     """The Ultralytics ``data.yaml`` text of one label set (splits that exist only)."""
     if task not in TASKS:
         raise InputError(f"task must be one of {', '.join(TASKS)}, got {task!r}")
-    names = ("object",) if task == "seg" else tuple(class_names)
+    names = ("object",) if task in AGNOSTIC_TASKS else tuple(class_names)
     # no "path:" key: Ultralytics then takes the folder of this file as the root, so the
     # dataset can be moved or merged without rewriting it
     lines = [f"# lightgrasp {task} dataset (written by `lightgrasp dataset`; see docs/dataset.md)"]

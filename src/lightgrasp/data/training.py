@@ -29,7 +29,9 @@ MODEL_YAMLS = {
     "seg": "yolo11n-seg.yaml",
     "seg-items": "yolo11n-seg.yaml",
     "seg-crops": "yolo11n-seg.yaml",
+    "det-objects": "yolo11n.yaml",
 }
+DETECTORS = ("det", "det-objects")
 """Model kind -> Ultralytics architecture YAML (and the dataset's label set)."""
 DEFAULT_PROJECT = Path("runs") / "train"
 """Where training runs go unless ``--project`` says otherwise (relative to the cwd)."""
@@ -162,7 +164,7 @@ class TrainOptions:
         """The detector is exported with a dynamic H x W so the runtime can run a second,
         larger pass on far views (``PipelineConfig.zoom_size``); its default size (the
         metadata ``imgsz``) stays the training letterbox."""
-        return self.model == "det" if self.dynamic is None else bool(self.dynamic)
+        return self.model in DETECTORS if self.dynamic is None else bool(self.dynamic)
 
     @property
     def onnx_shape(self) -> tuple[int, int]:
@@ -481,7 +483,7 @@ def evaluate(ul: Any, weights: Path, data_yaml: Path, opts: TrainOptions) -> dic
         "box_map50": float(metrics.box.map50),
         "box_map50_95": float(metrics.box.map),
     }
-    if getattr(metrics, "seg", None) is not None and opts.model != "det":
+    if getattr(metrics, "seg", None) is not None and opts.model not in DETECTORS:
         out.update(
             {"mask_map50": float(metrics.seg.map50), "mask_map50_95": float(metrics.seg.map)}
         )
@@ -588,6 +590,8 @@ def _card_intro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
     """The title, the model's one-paragraph description and the table header."""
     kind = {
         "det": "detector over the item classes",
+        "det-objects": "class-agnostic detector (one class, `object`: every product on "
+        "the shelf, named or not)",
         "seg": "class-agnostic segmenter (one class, plays FastSAM's role)",
         "seg-items": "one-stage segmenter over the item classes (detection + mask)",
         "seg-crops": "class-agnostic crop segmenter (one class, FastSAM's role in the "
@@ -648,7 +652,7 @@ def _card_table(
         f"| test mAP50 (box) | {metric('box_map50')} |",
         f"| test mAP50-95 (box) | {metric('box_map50_95')} |",
     ]
-    if opts.model != "det":
+    if opts.model not in DETECTORS:
         lines += [
             f"| test mAP50 (mask) | {metric('mask_map50')} |",
             f"| test mAP50-95 (mask) | {metric('mask_map50_95')} |",
