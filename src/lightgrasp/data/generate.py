@@ -205,7 +205,6 @@ def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, 
     """Render the missing frames of ``opts.shard`` of ``opts.split``; update the
     ``data.yaml`` files and ``dataset.json``; returns the run's statistics."""
     from lightgrasp.bench.progress import progress_bar
-    from lightgrasp.config.items import load_item_catalogue
 
     cfg = load_dataset_config(opts.config_path)  # validate before starting processes
     class_names = _class_names(opts)
