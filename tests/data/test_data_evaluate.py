@@ -118,3 +118,17 @@ def test_map_is_one_for_perfect_boxes_and_drops_with_misses() -> None:
     shifted = np.array([[0, 0, 10, 10]], float) + [2, 0, 2, 0]
     tp = match_detections(shifted, np.array([0]), gt[:1], np.array([0]))
     assert tp[0].tolist() == [True] * 4 + [False] * 6
+
+
+def test_summary_per_family_groups_procedural_and_catalogue_names() -> None:
+    from lightgrasp.data.evaluate import MaskSample
+
+    samples = [
+        MaskSample("f", "ring_01", "far", 0.5, "ok", 100),
+        MaskSample("f", "ring_02", "near", 0.7, "ok", 100),
+        MaskSample("f", "tape", "near", 0.9, "ok", 100),  # the catalogue's ring
+        MaskSample("f", "bottle_01", "near", 0.0, "rejected", 100),
+    ]
+    fam = summarise(samples)["per_family"]
+    assert fam["ring"]["items"] == 3 and fam["ring"]["iou_median"] == pytest.approx(0.7)
+    assert fam["bottle"] == {"items": 1, "iou_median": 0.0, "iou_p10": 0.0}

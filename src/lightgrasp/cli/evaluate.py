@@ -115,6 +115,11 @@ def run(args: argparse.Namespace) -> int:
         )
         views = ", ".join(f"{k} {v:.3f}" for k, v in s.get("per_view_median", {}).items())
         print(f"{'':<20}median by view: {views}")
+        fams = ", ".join(
+            f"{k} {v['iou_median']:.3f}/{v['iou_p10']:.3f} (n={v['items']})"
+            for k, v in s.get("per_family", {}).items()
+        )
+        print(f"{'':<20}median/p10 by family: {fams}")
     return 0
 
 

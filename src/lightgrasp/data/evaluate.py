@@ -132,6 +132,25 @@ def summarise(samples: list[MaskSample]) -> dict[str, Any]:
         "rejected": sum(s.outcome == "rejected" for s in samples),
         "per_view_median": {k: float(np.median(x)) for k, x in sorted(views.items())},
         "per_item_median": {k: float(np.median(x)) for k, x in sorted(per.items())},
+        "per_family": per_family(samples),
+    }
+
+
+def per_family(samples: list[MaskSample]) -> dict[str, dict[str, float]]:
+    """Mask IoU per product family (:func:`~lightgrasp.config.random_items.family_of`:
+    ``bottle_03`` -> bottle, a catalogue item -> its family): median, p10, count."""
+    from lightgrasp.config.random_items import family_of
+
+    fams: dict[str, list[float]] = {}
+    for s in samples:
+        fams.setdefault(family_of(s.item), []).append(s.iou)
+    return {
+        k: {
+            "items": len(x),
+            "iou_median": float(np.median(x)),
+            "iou_p10": float(np.percentile(x, 10)),
+        }
+        for k, x in sorted(fams.items())
     }
 
 
