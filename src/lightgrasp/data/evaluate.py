@@ -291,6 +291,8 @@ def evaluate_boxes(
     for i, stem in enumerate(stems):
         rgb, inst, meta = load_frame(data, split, stem)
         gb, gc = gt_boxes(inst, meta)
+        if len(native.class_names) == 1:  # a class-agnostic detector: every label is "object"
+            gc = np.zeros_like(gc)
         gts.append(gc)
         outs = {k: m(rgb) for k, m in passes.items()}
         if "zoom" in outs:
