@@ -9,7 +9,12 @@ metres, kilograms and radians. Every size is a *full* real-world dimension:
 - ``ellipsoid``: ``size_mm: [x, y, z]``;
 - ``sphere``: ``size_mm: [diameter]``;
 - ``ring``: ``size_mm: [outer_diameter, inner_diameter, width]`` (axis along z), expanded
-  into ``segments`` boxes (a hollow roll of tape).
+  into ``segments`` boxes (a hollow roll of tape);
+- ``mesh``: no ``size_mm``; ``mesh`` names an OBJ (with its MTL and image texture), STL
+  or MuJoCo XML file, relative to the catalogue file, ``scale`` multiplies its
+  coordinates (a mesh in millimetres: 0.001). The mesh is moved so that the centre of
+  its bounding box's bottom is the part origin. A mesh part must be the item's only
+  colliding part (its mass and inertia come from the mesh volume).
 
 Item frame (upright pose): origin at the centre of the item's bottom, z up, x pointing
 into the shelf (away from the robot), y to the robot's left; the camera sees the y-z
@@ -21,15 +26,16 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import os
 import typing
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, Field
+from pydantic import AfterValidator, Field, ValidationInfo
 from pydantic.json_schema import SkipJsonSchema
 
 from lightgrasp.config.loader import load_yaml, validate
-from lightgrasp.config.shapes import ShapePart, expand_part
+from lightgrasp.config.shapes import MeshRef, ShapePart, expand_part
 from lightgrasp.config.types import (
     RGBA,
     Bool,
@@ -48,14 +54,16 @@ from lightgrasp.errors import InputError
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "items.yaml"
 
-Shape = Literal["box", "cylinder", "capsule", "ellipsoid", "sphere", "ring"]
+Shape = Literal["box", "cylinder", "capsule", "ellipsoid", "sphere", "ring", "mesh"]
 Pattern = Literal["plain", "bands", "stripes", "text", "checker", "dots"]
 Pose = Literal["upright", "lying"]
 SHAPES: tuple[str, ...] = typing.get_args(Shape)
 PATTERNS: tuple[str, ...] = typing.get_args(Pattern)
 POSES: tuple[str, ...] = typing.get_args(Pose)
 APPROACHES = ("front", "top")
-_N_SIZE = {"box": 3, "cylinder": 2, "capsule": 2, "ellipsoid": 3, "sphere": 1, "ring": 3}
+_N_SIZE = {"box": 3, "cylinder": 2, "capsule": 2, "ellipsoid": 3, "sphere": 1, "ring": 3, "mesh": 0}
+MESH_SUFFIXES = (".obj", ".stl", ".xml")
+Collision = Literal["auto", "coacd", "hulls"]
 Deg3 = Annotated[tuple[Num, Num, Num], Items(-360.0, 360.0)]
 
 
@@ -78,14 +86,34 @@ class LabelSpec:
             raise FieldError("colors", f"pattern {self.pattern!r} needs at least one colour")
 
 
+def _mesh_file(v: str | None, info: ValidationInfo) -> str | None:
+    """A mesh path relative to the catalogue's folder (``context["base_dir"]``, else the
+    cwd), made absolute; the file must exist and be OBJ, STL or MuJoCo XML."""
+    if v is None:
+        return None
+    base = Path((info.context or {}).get("base_dir") or Path.cwd())
+    p = Path(os.path.normpath(Path(v) if Path(v).is_absolute() else base / v))
+    if p.suffix.lower() not in MESH_SUFFIXES:
+        raise ValueError(f"expected an {', '.join(MESH_SUFFIXES)} file, got {v!r}")
+    if not p.is_file():
+        raise ValueError(f"mesh file not found: {p}")
+    return str(p)
+
+
+MeshFile = Annotated[Str | None, AfterValidator(_mesh_file)]
+
+
 @config_model
 class PartSpec:
     """One primitive of an item as written in the YAML (millimetres, degrees)."""
 
     shape: Shape
     size_mm: Annotated[tuple[Num, ...], Items(0.5, 2000.0)] = Field(
-        description="full sizes; how many depends on the shape (see the file header)"
+        (), description="full sizes; how many depends on the shape (see the file header)"
     )
+    mesh: MeshFile = Field(None, description="mesh only: OBJ / STL / MuJoCo XML file")
+    scale: Num = Field(1.0, gt=0.0, le=1000.0, description="mesh only: coordinate scale")
+    collision: Collision = Field("auto", description="mesh only: auto, coacd or hulls")
     pos_mm: Annotated[tuple[Num, Num, Num], Items(-2000.0, 2000.0)] = (0.0, 0.0, 0.0)
     rpy_deg: Deg3 = (0.0, 0.0, 0.0)
     color: Color | None = Field(None, description="default: the item's colour")
@@ -98,6 +126,7 @@ class PartSpec:
         n, s = _N_SIZE[self.shape], self.size_mm
         if len(s) != n:
             raise FieldError("size_mm", f"expected {n} values, got {len(s)}")
+        self._check_mesh_keys()
         if self.shape == "capsule" and s[1] <= s[0]:
             raise FieldError("size_mm", "capsule total length must exceed its diameter")
         if self.shape == "ring" and s[1] >= s[0]:
@@ -105,9 +134,35 @@ class PartSpec:
         if self.segments is not None and self.shape != "ring":
             raise FieldError("segments", "only a ring has segments")
 
+    def _check_mesh_keys(self) -> None:
+        if self.shape != "mesh":
+            for key, default in (("mesh", None), ("scale", 1.0), ("collision", "auto")):
+                if getattr(self, key) != default:
+                    raise FieldError(key, "only a mesh part has this key")
+            return
+        if self.mesh is None:
+            raise FieldError("mesh", "a mesh part needs a mesh file")
+        if self.label is not None:
+            raise FieldError("label", "a mesh part keeps its own texture: no label")
+
     def shape_parts(self, item_rgba: RGBA) -> list[ShapePart]:
         """The MuJoCo primitives of this part (metres, radians, half sizes)."""
         pos = triple(tuple(v / 1000.0 for v in self.pos_mm))
+        if self.shape == "mesh":
+            assert self.mesh is not None  # checked in __post_init__
+            ref = MeshRef(path=self.mesh, scale=float(self.scale), collision=self.collision)
+            part = ShapePart(
+                shape="mesh",
+                size=(),
+                pos=pos,
+                rpy=triple(radians(self.rpy_deg)),
+                rgba=self.color or item_rgba,
+                label=None,
+                collide=not self.visual_only,
+                friction=self.friction,
+                mesh=ref,
+            )
+            return [part]
         return expand_part(
             self.shape,
             tuple(v / 2000.0 for v in self.size_mm),
@@ -171,6 +226,9 @@ class ItemSpec:
     def __post_init__(self) -> None:
         if all(p.visual_only for p in self.part_specs):
             raise FieldError("parts", "at least one part must collide (visual_only: false)")
+        colliding = [p for p in self.part_specs if not p.visual_only]
+        if any(p.shape == "mesh" for p in colliding) and len(colliding) > 1:
+            raise FieldError("parts", "a colliding mesh part must be the only colliding part")
         if not self.display_name:
             object.__setattr__(self, "display_name", self.name.replace("_", " "))
 
@@ -235,13 +293,18 @@ class ItemCatalogue:
 
 
 def load_item_catalogue(path: str | Path | None = None) -> ItemCatalogue:
-    """Load and validate an item YAML (default: the shipped ``configs/items.yaml``)."""
+    """Load and validate an item YAML (default: the shipped ``configs/items.yaml``);
+    mesh files are relative to the YAML's folder."""
     p = Path(path) if path is not None else _DEFAULT
-    return item_catalogue_from_dict(load_yaml(p), source=str(p))
+    return item_catalogue_from_dict(load_yaml(p), source=str(p), base_dir=p.resolve().parent)
 
 
-def item_catalogue_from_dict(data: dict[str, Any], *, source: str = "items") -> ItemCatalogue:
-    return catalogue_from_specs(validate(CatalogueFile, data, source=source).items)
+def item_catalogue_from_dict(
+    data: dict[str, Any], *, source: str = "items", base_dir: Path | None = None
+) -> ItemCatalogue:
+    """Validate a catalogue mapping; mesh paths are relative to ``base_dir`` (else cwd)."""
+    ctx = {"base_dir": base_dir if base_dir is not None else Path.cwd()}
+    return catalogue_from_specs(validate(CatalogueFile, data, source=source, context=ctx).items)
 
 
 def catalogue_from_specs(specs: dict[str, ItemSpec]) -> ItemCatalogue:

@@ -22,7 +22,9 @@ class ShapePart:
 
     ``size`` holds MuJoCo half-sizes: box (hx, hy, hz), cylinder (r, half_height),
     capsule (r, half_cylinder_length), ellipsoid (rx, ry, rz), sphere (r,).
-    ``ring`` parts never appear here: they are expanded into boxes.
+    ``ring`` parts never appear here: they are expanded into boxes. A ``mesh`` part has
+    no ``size`` (``()``): its geometry is the file in ``mesh`` (``lightgrasp.sim.meshes``
+    loads it).
     """
 
     shape: str
@@ -33,6 +35,19 @@ class ShapePart:
     label: LabelSpec | None
     collide: bool
     friction: float | None
+    mesh: MeshRef | None = None
+
+
+@dataclass(frozen=True)
+class MeshRef:
+    """A mesh part's asset: an absolute file path (OBJ, STL or MuJoCo XML), the scale
+    applied to its coordinates and how its collision geometry is made (``auto``: a
+    CoACD convex decomposition when ``coacd`` is installed, else ``hulls``: one convex
+    hull per connected piece of the mesh)."""
+
+    path: str
+    scale: float
+    collision: str
 
 
 def expand_part(
