@@ -3,7 +3,8 @@
 :func:`build_model_xml` returns the XML string and the texture assets (PNG bytes) for
 ``mujoco.MjModel.from_xml_string(xml, assets)``. Names used by the simulator:
 ``floor``, ``shelf_board{k}`` (``k`` = index in ``world.shelf.board_tops``),
-``table_top``, item bodies ``item:<name>`` with geoms ``item:<name>:<k>``.
+``table_top``, item bodies ``item:<name>`` with geoms ``item:<name>:<k>`` (a mesh part
+adds its collision pieces ``item:<name>:<k>:hull<j>``, :mod:`lightgrasp.sim.mjcf_mesh`).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import numpy as np
 from lightgrasp.config.items import ItemCatalogue, ItemSpec
 from lightgrasp.config.robot import RobotConfig
 from lightgrasp.config.world import WorldConfig
+from lightgrasp.sim.mjcf_mesh import mesh_inertial_xml, mesh_part_xml
 from lightgrasp.sim.mjcf_robot import (
     robot_actuators_xml,
     robot_body_xml,
@@ -149,6 +151,9 @@ def _item_xml(
     masses = part_masses(spec)
     geoms = []
     for k, (part, mass) in enumerate(zip(spec.parts, masses, strict=True)):
+        if part.mesh is not None:
+            geoms.append(mesh_part_xml(spec, k, part, assets, materials))
+            continue
         name = f"item:{spec.name}:{k}"
         size = _f(part.size)
         quat = _f(quat_from_matrix(part_rotation(part)))
@@ -178,6 +183,7 @@ def _item_xml(
     return (
         f'<body name="{item_body_name(spec.name)}" pos="{_f(placed.position)}" '
         f'quat="{_f(placed.quat)}"><freejoint name="{item_body_name(spec.name)}"/>'
+        + mesh_inertial_xml(spec)
         + "".join(geoms)
         + "</body>"
     )

@@ -11,6 +11,7 @@ import numpy as np
 
 from lightgrasp.config.items import ItemSpec, ShapePart
 from lightgrasp.geometry import matrix_from_rpy
+from lightgrasp.sim.meshes import load_mesh
 
 
 def part_rotation(part: ShapePart) -> np.ndarray:
@@ -19,7 +20,8 @@ def part_rotation(part: ShapePart) -> np.ndarray:
 
 
 def part_half_extent(part: ShapePart, R: np.ndarray) -> np.ndarray:
-    """Exact half extents (3,) along the reference axes of a part rotated by ``R``."""
+    """Exact half extents (3,) along the reference axes of a primitive rotated by ``R``
+    (a mesh is not centred on its origin: :func:`part_points` gives its points)."""
     s = part.size
     if part.shape == "box":
         return np.abs(R) @ np.asarray(s)
@@ -46,6 +48,10 @@ def item_bounds(
     for part in item.parts:
         if collision_only and not part.collide:
             continue
+        if part.mesh is not None:
+            P = part_points(part, collision_only=collision_only) @ R0.T
+            lo, hi = np.minimum(lo, P.min(0)), np.maximum(hi, P.max(0))
+            continue
         R = R0 @ part_rotation(part)
         c = R0 @ np.asarray(part.pos)
         e = part_half_extent(part, R)
@@ -54,8 +60,20 @@ def item_bounds(
     return lo, hi
 
 
+def part_points(part: ShapePart, *, collision_only: bool = False) -> np.ndarray:
+    """A mesh part's vertices (its convex pieces' with ``collision_only``) in the item
+    frame (N, 3)."""
+    if part.mesh is None:
+        raise ValueError(f"part_points needs a mesh part, got {part.shape!r}")
+    mesh = load_mesh(part.mesh)
+    P = np.concatenate(mesh.hulls) if collision_only else mesh.vertices
+    return P @ part_rotation(part).T + np.asarray(part.pos)
+
+
 def part_volume(part: ShapePart) -> float:
     """Volume in m^3 (overlaps between parts are not subtracted)."""
+    if part.mesh is not None:
+        return load_mesh(part.mesh).volume
     s = part.size
     if part.shape == "box":
         return 8.0 * s[0] * s[1] * s[2]
@@ -81,20 +99,32 @@ def width_through(item: ItemSpec, point: np.ndarray, axis: int) -> float:
     """Extent (m) of the item's colliding parts along ``axis`` (0 x, 1 y, 2 z) on the
     line through ``point`` (item frame): what a gripper closing there must span.
 
-    Parts are treated by their bounding boxes, so the value is an upper bound for round
-    parts; 0 when the line misses the item (a hollow centre).
+    Parts (a mesh: its convex pieces) are treated by their bounding boxes, so the value
+    is an upper bound for round parts; 0 when the line misses the item (a hollow centre).
     """
     p = np.asarray(point, dtype=float)
     lo, hi = np.inf, -np.inf
     others = [k for k in range(3) if k != axis]
-    for part in item.collision_parts:
-        R = part_rotation(part)
-        c = np.asarray(part.pos)
-        e = part_half_extent(part, R)
+    for c, e in _collision_boxes(item):
         if all(abs(p[k] - c[k]) <= e[k] for k in others):
             lo = min(lo, c[axis] - e[axis])
             hi = max(hi, c[axis] + e[axis])
     return 0.0 if hi < lo else float(hi - lo)
+
+
+def _collision_boxes(item: ItemSpec) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(centre, half extents) of the item-frame bounding box of every colliding
+    primitive and of every convex piece of a mesh."""
+    boxes = []
+    for part in item.collision_parts:
+        if part.mesh is None:
+            boxes.append((np.asarray(part.pos), part_half_extent(part, part_rotation(part))))
+            continue
+        R, t = part_rotation(part), np.asarray(part.pos)
+        for hull in load_mesh(part.mesh).hulls:
+            P = hull @ R.T + t
+            boxes.append((0.5 * (P.min(0) + P.max(0)), 0.5 * (P.max(0) - P.min(0))))
+    return boxes
 
 
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
