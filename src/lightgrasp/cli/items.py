@@ -1,4 +1,5 @@
-"""``lightgrasp items``: procedural catalogues of unseen grocery products."""
+"""``lightgrasp items``: procedural catalogues of unseen grocery products (``random``)
+and mesh products of your own (``add``, :mod:`lightgrasp.cli.items_add`)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 import json
 from pathlib import Path
 
+from lightgrasp.cli.items_add import register as register_add
 from lightgrasp.errors import InputError
 
 
@@ -31,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--world", type=Path, default=None, help="world YAML: the shelf row length")
     r.add_argument("--json", action="store_true", help="print a JSON summary instead of YAML")
     r.set_defaults(func=run_random)
+    register_add(isub)
     p.set_defaults(func=lambda args: _usage(p))
 
 
