@@ -1,9 +1,9 @@
 """Checks a new catalogue item must pass before ``lightgrasp items add`` writes it.
 
 :func:`check_item` renders the item (a non-empty mask in the robot camera's
-segmentation), drops it on the grasp board in every pose it allows (it must settle
-within :data:`MAX_DRIFT_MM` and :data:`MAX_TILT_DEG` of the pose the scene generator
-places it in) and applies the shelf / gripper rules of its level
+segmentation), drops it on the grasp board in every pose it allows with a small nudge
+(it must settle within :data:`MAX_DRIFT_MM` and :data:`MAX_TILT_DEG` of the pose the
+scene generator places it in) and applies the shelf / gripper rules of its level
 (:func:`fit_problems`). Problems are returned as sentences, not raised, so the CLI
 can print all of them.
 """
@@ -25,6 +25,9 @@ from lightgrasp.sim.shapes import item_bounds, matrix_from_quat
 MAX_DRIFT_MM = 5.0
 MAX_TILT_DEG = 5.0
 REST_S = 1.0
+KICK_RAD_S = 0.3
+"""Angular velocity about two horizontal axes given at the drop: a shelf is never still,
+and a perfectly balanced cone on its tip would otherwise stand for ever."""
 NOISE_MARGIN_MM = 3.0
 """Graspable width = the stroke less the finger clearance on both sides, less this."""
 LIFT_MARGIN_M = 0.03
@@ -123,14 +126,17 @@ def _mm(v: float) -> str:
 def rest(
     item: ItemSpec, robot_cfg: RobotConfig, world_cfg: WorldConfig, pose: str
 ) -> tuple[Rest, int]:
-    """Drop the item alone in ``pose`` and simulate :data:`REST_S` s: (rest, mask pixels
-    of the item in the robot's left camera afterwards)."""
+    """Drop the item alone in ``pose`` with a small :data:`KICK_RAD_S` nudge and simulate
+    :data:`REST_S` s: (rest, mask pixels of the item in the robot's left camera
+    afterwards)."""
     from lightgrasp.sim.world import SimWorld
 
     cat = ItemCatalogue((item,))
     scene = make_scene(item.level, 0, cat, world_cfg, items=[item.name], poses={item.name: pose})
     placed = scene.items[0]
     with SimWorld(robot_cfg, world_cfg, cat, scene, settle_s=0.0) as w:
+        v = w.item_dadr[item.name]
+        w.data.qvel[v + 3 : v + 5] = KICK_RAD_S
         w.step(int(round(REST_S / w.dt)))
         p, q = w.item_pose(item.name)
         _, _, seg = w.camera.render("left")
