@@ -41,6 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--level", type=int, default=1, help="simulation: shelf of level N (1)")
     p.add_argument("--seed", type=int, default=0, help="simulation: scene seed (0)")
     p.add_argument("--items", default=None, help="simulation: a subset of the level's items")
+    p.add_argument("--catalogue", default=None,
+                   help="simulation: item catalogue YAML (default: shipped)")  # fmt: skip
     p.add_argument("--perception", choices=("oracle", "model"), default="oracle")
     p.add_argument("--token", default=None, help="use this token (default: a fresh "
                    "random one; at least 8 characters)")  # fmt: skip
@@ -82,7 +84,11 @@ def build_session(args: argparse.Namespace) -> tuple[Any, Any]:
     items = [s.strip() for s in args.items.split(",") if s.strip()] if args.items else None
     session = ConsoleSession(
         lambda: sim_backend(
-            level=args.level, seed=args.seed, items=items, perception=args.perception
+            level=args.level,
+            seed=args.seed,
+            items=items,
+            perception=args.perception,
+            catalogue=args.catalogue,
         )
     )
     return session, Arming(require_enable=args.require_enable)

@@ -126,8 +126,10 @@ def sim_backend(
     seed: int = 0,
     items: Sequence[str] | None = None,
     perception: str = "oracle",
+    catalogue: str | None = None,
 ) -> Backend:
-    """A fresh simulated world with the shelf of ``level`` (seeded) and the task on top."""
+    """A fresh simulated world with the shelf of ``level`` (seeded) and the task on top;
+    ``catalogue``: an item YAML (default: the shipped one)."""
     from lightgrasp.bench.runner import make_sim_perceiver
     from lightgrasp.bench.simtask import build_sim_task
     from lightgrasp.config.items import load_item_catalogue
@@ -137,12 +139,12 @@ def sim_backend(
     from lightgrasp.sim import make_scene
 
     robot_cfg, task_cfg = load_robot_config(None), load_task_config(None)
-    world_cfg, catalogue = load_world_config(None), load_item_catalogue(None)
+    world_cfg, items_cat = load_world_config(None), load_item_catalogue(catalogue)
     if level not in (1, 2, 3):
         raise InputError(f"--level must be 1, 2 or 3, got {level}")
-    scene = make_scene(level, seed, catalogue, world_cfg, items=items)
+    scene = make_scene(level, seed, items_cat, world_cfg, items=items)
     perceiver = make_sim_perceiver(perception, task_cfg)
-    sim = build_sim_task(robot_cfg, task_cfg, world_cfg, catalogue, scene, perceiver=perceiver)
+    sim = build_sim_task(robot_cfg, task_cfg, world_cfg, items_cat, scene, perceiver=perceiver)
     w = sim.world
     return Backend(sim.task, sim.log, sim.gated, scene.names(), w.camera, w.base, w, w.close)
 
