@@ -141,3 +141,23 @@ def test_the_drop_test_refuses_a_cone_on_its_tip_and_passes_a_carton(tmp_path):
     good = check_item(cat.get("carton"), cat, rc, wc)
     assert good.ok, good.problems
     assert good.mask_pixels > 100 and good.rests[0].drift_mm < 2.0
+
+
+def test_a_mujoco_xml_asset_reads_its_mesh_files_with_their_scale(tmp_path):
+    (tmp_path / "m").mkdir()
+    for ext in ("obj", "mtl", "png"):
+        (tmp_path / "m" / f"carton.{ext}").write_bytes(
+            (REPO / "assets" / "meshes" / f"carton.{ext}").read_bytes()
+        )
+    xml = tmp_path / "carton.xml"
+    xml.write_text(
+        '<mujoco><compiler meshdir="m"/><asset>'
+        '<mesh name="c" file="carton.obj" scale="0.001 0.001 0.001"/></asset></mujoco>'
+    )
+    m = load_mesh(MeshRef(str(xml), 1.0, "hulls"))
+    np.testing.assert_allclose(m.extent, (0.045, 0.065, 0.15), atol=1e-9)
+    assert m.texture_png is not None
+    empty = tmp_path / "empty.xml"
+    empty.write_text("<mujoco><asset/></mujoco>")
+    with pytest.raises(InputError, match="no <mesh file"):
+        load_mesh(MeshRef(str(empty), 1.0, "hulls"))
