@@ -269,7 +269,8 @@ def _cache_write(key: str, hulls: tuple[np.ndarray, ...]) -> None:
     try:
         d.mkdir(parents=True, exist_ok=True)
         tmp = d / f"{key}.{os.getpid()}.tmp.npz"
-        np.savez(tmp, **{str(k): h for k, h in enumerate(hulls)})
+        arrays: dict[str, Any] = {str(k): h for k, h in enumerate(hulls)}
+        np.savez(tmp, **arrays)
         os.replace(tmp, d / f"{key}.npz")
     except OSError:
         pass  # a read-only home: decompose again next time
@@ -289,7 +290,7 @@ def _mass_properties(
         mp = closed.mass_properties
         return float(mp.volume), np.asarray(mp.center_mass), np.asarray(mp.inertia), "mesh"
     pieces = [trimesh.convex.convex_hull(h) for h in hulls]
-    joined = trimesh.util.concatenate(pieces)
+    joined: Any = trimesh.util.concatenate(pieces)
     mp = joined.mass_properties
     if mp.volume <= 0:
         raise InputError("the mesh encloses no volume: cannot derive its inertia")

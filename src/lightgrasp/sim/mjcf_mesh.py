@@ -11,6 +11,7 @@ the segmentation render shows the textured mesh, one instance per item).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lightgrasp.config.items import ItemSpec, ShapePart
 from lightgrasp.sim.meshes import MeshData, load_mesh
@@ -21,7 +22,7 @@ _VISUAL = 'contype="0" conaffinity="0" group="1"'
 _HULL = 'group="3" rgba="0.5 0.5 0.5 0"'
 
 
-def _arr(a: np.ndarray, digits: int = 7) -> str:
+def _arr(a: ArrayLike, digits: int = 7) -> str:
     return " ".join(f"{float(x):.{digits}g}" for x in np.asarray(a).ravel())
 
 
