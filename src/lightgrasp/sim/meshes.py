@@ -73,10 +73,19 @@ def load_mesh(ref: MeshRef) -> MeshData:
     return _load(str(p), float(ref.scale), ref.collision, (st.st_mtime_ns, st.st_size))
 
 
+def _trimesh() -> Any:
+    try:
+        import trimesh
+    except ImportError:
+        raise InputError(
+            "mesh items need trimesh: pip install -e '.[mesh]' (trimesh, coacd, pillow)"
+        ) from None
+    return trimesh
+
+
 @functools.lru_cache(maxsize=64)
 def _load(path: str, scale: float, collision: str, _stamp: tuple[int, int]) -> MeshData:
-    import trimesh
-
+    trimesh = _trimesh()
     mesh, texture, rgba = _read(Path(path))
     if len(mesh.faces) == 0 or len(mesh.faces) > MAX_FACES:
         raise InputError(f"{path}: expected 1..{MAX_FACES} triangles, got {len(mesh.faces)}")
@@ -94,6 +103,9 @@ def _load(path: str, scale: float, collision: str, _stamp: tuple[int, int]) -> M
     closed.update_faces(closed.nondegenerate_faces())
     hulls, made_by = _hulls(closed, collision)
     vol, com, inertia, source = _mass_properties(closed, hulls)
+    for a in (V, F, uv, com, inertia, *hulls):
+        if a is not None:
+            a.setflags(write=False)  # shared through the cache
     return MeshData(V, F, uv, texture if uv is not None else None, rgba, hulls, vol, com,
                     inertia, made_by, source)  # fmt: skip
 
@@ -113,8 +125,7 @@ def _read(path: Path) -> tuple[Any, bytes | None, tuple[float, float, float, flo
 
 
 def _trimesh_load(path: Path) -> Any:
-    import trimesh
-
+    trimesh = _trimesh()
     try:
         loaded = trimesh.load(str(path), force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds on a bad file
@@ -288,10 +299,20 @@ def _mass_properties(
         closed.invert()  # faces wound inwards
     if closed.is_watertight and closed.volume > 1e-9:
         mp = closed.mass_properties
-        return float(mp.volume), np.asarray(mp.center_mass), np.asarray(mp.inertia), "mesh"
+        return (
+            float(mp.volume),
+            np.array(mp.center_mass, dtype=float),
+            np.array(mp.inertia, dtype=float),
+            "mesh",
+        )
     pieces = [trimesh.convex.convex_hull(h) for h in hulls]
     joined: Any = trimesh.util.concatenate(pieces)
     mp = joined.mass_properties
     if mp.volume <= 0:
         raise InputError("the mesh encloses no volume: cannot derive its inertia")
-    return float(mp.volume), np.asarray(mp.center_mass), np.asarray(mp.inertia), "hulls"
+    return (
+        float(mp.volume),
+        np.array(mp.center_mass, dtype=float),
+        np.array(mp.inertia, dtype=float),
+        "hulls",
+    )
