@@ -161,3 +161,12 @@ def test_a_mujoco_xml_asset_reads_its_mesh_files_with_their_scale(tmp_path):
     empty.write_text("<mujoco><asset/></mujoco>")
     with pytest.raises(InputError, match="no <mesh file"):
         load_mesh(MeshRef(str(empty), 1.0, "hulls"))
+
+
+def test_without_trimesh_a_mesh_item_is_an_input_error(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "trimesh", None)  # import trimesh now fails
+    carton = str(REPO / "assets" / "meshes" / "carton.obj")
+    with pytest.raises(InputError, match=r"pip install -e '\.\[mesh\]'"):
+        load_mesh(MeshRef(carton, 0.000777, "hulls"))  # a scale nothing cached yet
