@@ -126,9 +126,16 @@ class _LowConfidence:
         self.name = f"{inner.name}+low-confidence"
 
     def observe(
-        self, frame: Frame, item: str, *, min_confidence: float | None = None
+        self,
+        frame: Frame,
+        item: str,
+        *,
+        min_confidence: float | None = None,
+        expected_box: tuple[float, float, float, float] | None = None,
     ) -> ItemObservation:
-        obs = self.inner.observe(frame, item, min_confidence=min_confidence)
+        obs = self.inner.observe(
+            frame, item, min_confidence=min_confidence, expected_box=expected_box
+        )
         return dataclasses.replace(obs, confidence=self.confidence)
 
 

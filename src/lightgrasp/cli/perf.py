@@ -6,6 +6,12 @@ child process (so MuJoCo's memory is not in the measured RSS) and cached in
 ``~/.cache/lightgrasp/perf`` (``$XDG_CACHE_HOME``) keyed by seed. The frames are cycled
 until ``--frames`` timed runs (after ``--warmup`` untimed ones).
 
+Near views detect as the task's do: in a crop around the box where the item's far-view
+points project after the base motion (``expected box``: that projection, timed); far
+views on the whole frame, with the zoom pass when the item is missed. ``--no-crop``:
+the near views as far views. Each run says which detector passes it paid for (full,
+full+zoom, crop, crop+full); the table and the JSON give their counts and medians.
+
 Stages: preprocess (letterbox + blob, both models), detector and segmenter (the forward
 passes), postprocess (decode, NMS, masks), prompt (box-prompt choice + mask check),
 contours + PCA (``estimate_pose``), depth + transforms (the mask's 3-D points in the
@@ -19,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import resource
 import time
 from pathlib import Path
@@ -27,10 +32,11 @@ from typing import Any
 
 import numpy as np
 
+from lightgrasp.cli.perf_frames import far_estimates, frames_from, load_frames
 from lightgrasp.errors import InputError, NoGraspError, PerceptionError
 
-CACHE_VERSION = 1
 STAGES = (
+    "expected box",
     "preprocess",
     "detector",
     "segmenter",
@@ -72,95 +78,12 @@ def register(subparsers: Any) -> None:
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--seed", type=int, default=0, help="scene seed of the frames")
     p.add_argument("--cache", type=Path, help="frame cache directory")
+    p.add_argument(
+        "--no-crop", action="store_true",
+        help="near views on the whole frame too (no expected box from the far view)",
+    )  # fmt: skip
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
-
-
-def cache_dir(override: Path | None = None) -> Path:
-    if override is not None:
-        return override
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "lightgrasp" / "perf"
-
-
-def render_frames(path: Path, seed: int) -> None:
-    """Render the perf frames and save them to ``path`` (.npz). Needs the sim extra."""
-    from lightgrasp.config.items import load_item_catalogue
-    from lightgrasp.config.robot import load_robot_config
-    from lightgrasp.config.task import load_task_config
-    from lightgrasp.config.world import load_world_config
-    from lightgrasp.errors import LightgraspError
-    from lightgrasp.kinematics import arm_from_config
-    from lightgrasp.sim import SimWorld, make_scene
-    from lightgrasp.task.geometry import aligned_near_view
-    from lightgrasp.task.site import site_from_world
-
-    rc, tc, wc, cat = (
-        load_robot_config(),
-        load_task_config(),
-        load_world_config(),
-        load_item_catalogue(),
-    )
-    site, arm_model = site_from_world(wc), arm_from_config(rc.arm)
-    keys = ("rgb", "depth", "cam2base", "K", "item", "gt", "gt_target")
-    out: dict[str, list[Any]] = {k: [] for k in keys}
-    for level in (1, 2, 3):
-        scene = make_scene(level, seed, cat, wc)
-        with SimWorld(rc, wc, cat, scene, q_init=site.observe_q_array) as w:
-            views: list[tuple[np.ndarray | None, str]] = [(None, n) for n in scene.names()[:1]]
-            views += [(np.zeros(1), n) for n in scene.names()[:3]]
-            for near, name in views:
-                if near is not None:
-                    lo, hi = w.item_bounds(name)
-                    try:  # the task's aligned near view of the item
-                        view = aligned_near_view(
-                            0.5 * (lo + hi),
-                            shelf_yaw=site.shelf_yaw,
-                            alignment=tc.alignment,
-                            robot_cfg=rc,
-                            model=arm_model,
-                            q_near=site.observe_q_array,
-                            dy=0.0,
-                        )
-                    except LightgraspError:  # no near view of this item: skip it
-                        continue
-                    w.set_robot_pose(view.base, view.q)
-                f = w.camera.capture("left")
-                gt = f.ground_truth
-                ids = [k for k, v in gt.names.items() if v == name] if gt else []
-                k = f.intrinsics
-                out["rgb"].append(f.rgb)
-                out["depth"].append(f.depth.astype(np.float32))
-                out["cam2base"].append(w.arm.flange_pose() @ f.cam2flange)
-                out["K"].append([k.fx, k.fy, k.cx, k.cy, k.width, k.height])
-                out["item"].append(name)
-                out["gt"].append(gt.instance_ids if gt else np.zeros(f.depth.shape, np.int32))
-                out["gt_target"].append(ids[0] if ids else -1)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez_compressed(tmp, **{k: np.asarray(v) for k, v in out.items()})  # type: ignore[arg-type]
-    tmp.replace(path)
-
-
-def load_frames(seed: int, cache: Path | None = None) -> dict[str, np.ndarray]:
-    path = cache_dir(cache) / f"frames-v{CACHE_VERSION}-seed{seed}.npz"
-    if not path.is_file():
-        import multiprocessing as mp
-
-        try:
-            import mujoco  # noqa: F401
-        except ImportError as exc:
-            raise InputError(
-                "lightgrasp perf renders its frames with the sim extra "
-                "(pip install 'lightgrasp[sim]')"
-            ) from exc
-        proc = mp.get_context("spawn").Process(target=render_frames, args=(path, seed))
-        proc.start()
-        proc.join()
-        if proc.exitcode != 0 or not path.is_file():
-            raise InputError(f"rendering the perf frames failed (exit {proc.exitcode})")
-    with np.load(path, allow_pickle=False) as data:
-        return {k: data[k] for k in data.files}
 
 
 def _stats(values: list[float]) -> dict[str, float]:
@@ -172,13 +95,30 @@ def _stats(values: list[float]) -> dict[str, float]:
     }
 
 
+def _expected_box(fr: dict[str, Any]) -> tuple[tuple[float, ...] | None, float]:
+    """The near view's expected box from the far estimate (None for a far view), timed."""
+    from lightgrasp.perception.near_crop import project_box
+
+    if "far_P_base" not in fr:
+        return None, 0.0
+    t0 = time.perf_counter()
+    box = project_box(fr["far_P_base"], fr["cam2base"], fr["K"])
+    return box, time.perf_counter() - t0
+
+
 def _time_frame(pipe: Any, fr: dict[str, Any], robot: Any) -> tuple[dict[str, float], dict]:
     from lightgrasp.perception import estimate_pose, object_points, plan_grasp
 
     gt_mask = fr["gt"] == fr["gt_target"]
-    res = pipe.run(fr["rgb"], fr["item"], depth=fr["depth"])
+    box, t_box = _expected_box(fr)
+    res = pipe.run(fr["rgb"], fr["item"], depth=fr["depth"], expected_box=box)
     t = dict(res.timings_s)
-    used = {"detected": res.target is not None, "model_mask": res.mask is not None}
+    t["expected box"] = t_box
+    used = {
+        "detected": res.target is not None,
+        "model_mask": res.mask is not None,
+        "passes": "+".join(res.passes),
+    }
     if res.target is None and pipe.promptable and gt_mask.any():
         ys, xs = np.nonzero(gt_mask)
         box = (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
@@ -236,8 +176,12 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         threads=args.threads, precision=args.precision,
     )  # fmt: skip
     pipe = PerceptionPipeline.from_config(cfg)
-    frames = _frames_from(load_frames(args.seed, args.cache))
-    per, totals, non_net, counts = _time_frames(pipe, frames, robot, args.warmup, args.frames)
+    frames = frames_from(load_frames(args.seed, args.cache))
+    far_gt = 0
+    if not args.no_crop:
+        far_conf = load_task_config().perception.far_detector_confidence
+        far_gt = far_estimates(pipe, frames, robot, far_conf)
+    per, totals, non_net, counts, runs = _time_frames(pipe, frames, robot, args.warmup, args.frames)
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     stages = {k: _stats(v) for k, v in per.items() if any(v)}
     total, rest = _stats(totals), _stats(non_net)
@@ -254,35 +198,27 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         "total": total,
         "non_network": rest,
         "peak_rss_mb": round(rss_mb, 1),
-        "counts": counts,
+        "counts": counts | {"far_estimate_from_ground_truth": far_gt},
+        "passes": _group(runs, "passes"),
+        "views": _group(runs, "view"),
+        "runs": runs,
         "targets": _targets(total, rest, rss_mb),
         "machine": hardware_report(),
     }
 
 
-def _frames_from(data: dict[str, Any]) -> list[dict[str, Any]]:
-    """The cached arrays as one dict per frame, with its intrinsics as a value."""
-    from lightgrasp.geometry import CameraIntrinsics
-
-    frames = []
-    for i in range(len(data["item"])):
-        fx, fy, cx, cy, w, h = data["K"][i]
-        K = CameraIntrinsics(fx=fx, fy=fy, cx=cx, cy=cy, width=int(w), height=int(h))
-        keys = ("rgb", "depth", "cam2base", "gt", "gt_target")
-        frames.append({k: data[k][i] for k in keys} | {"K": K, "item": str(data["item"][i])})
-    return frames
-
-
 def _time_frames(
-    pipe: Any, frames: list[dict[str, Any]], robot: Any, warmup: int, runs: int
-) -> tuple[dict[str, list[float]], list[float], list[float], dict[str, int]]:
-    """Per-stage times, totals, non-network totals and use counts over ``runs`` frames
-    after ``warmup`` untimed ones (the frames cycle)."""
+    pipe: Any, frames: list[dict[str, Any]], robot: Any, warmup: int, n_runs: int
+) -> tuple[dict[str, list[float]], list[float], list[float], dict[str, int], list[dict]]:
+    """Per-stage times, totals, non-network totals, use counts and one record per run
+    (frame, view, passes, total) over ``n_runs`` frames after ``warmup`` untimed ones
+    (the frames cycle)."""
     per: dict[str, list[float]] = {}
-    totals, non_net = [], []
+    totals, non_net, runs = [], [], []
     counts = {"detected": 0, "model_mask": 0, "grasp": 0}
-    for n in range(warmup + runs):
-        t, used = _time_frame(pipe, frames[n % len(frames)], robot)
+    for n in range(warmup + n_runs):
+        i = n % len(frames)
+        t, used = _time_frame(pipe, frames[i], robot)
         if n < warmup:
             continue
         for k in STAGES:
@@ -291,7 +227,20 @@ def _time_frames(
         non_net.append(sum(v for k, v in t.items() if k not in NETWORK))
         for k in counts:
             counts[k] += int(bool(used.get(k)))
-    return per, totals, non_net, counts
+        view = "near" if frames[i]["far_index"] >= 0 else "far"
+        ms = round(totals[-1] * 1000.0, 3)
+        runs.append({"frame": i, "item": frames[i]["item"], "view": view,
+                     "passes": used["passes"], "total_ms": ms})  # fmt: skip
+    return per, totals, non_net, counts, runs
+
+
+def _group(runs: list[dict[str, Any]], key: str) -> dict[str, Any]:
+    """The runs by ``key`` (passes or view): how many, and their total times."""
+    out: dict[str, Any] = {}
+    for name in sorted({r[key] for r in runs}):
+        ms = [r["total_ms"] / 1000.0 for r in runs if r[key] == name]
+        out[name] = {"runs": len(ms), **_stats(ms)}
+    return out
 
 
 def _model_facts(pipe: Any) -> dict[str, Any]:
@@ -356,8 +305,23 @@ def _print_table(r: dict[str, Any]) -> None:
     )
     for role, info in r["models"].items():
         con.print(f"{role}: {info['path']} ({info['size_mb']} MB, input {info['input_hw']})")
+    con.print(_groups_table(r))
     ok = ", ".join(f"{k} < {v[0]:g}: {'yes' if v[1] else 'NO'}" for k, v in r["targets"].items())
     con.print(f"targets: {ok}")
+
+
+def _groups_table(r: dict[str, Any]) -> Any:
+    """Runs by view and by the detector passes they paid for, with their totals."""
+    from rich.table import Table
+
+    table = Table(title="total per run, by view and by detector passes")
+    for col in ("runs of", "runs", "median (ms)", "p90 (ms)"):
+        table.add_column(col, justify="left" if col == "runs of" else "right")
+    for label, group in (("view", r["views"]), ("passes", r["passes"])):
+        for name, s in group.items():
+            table.add_row(f"{label} {name}", str(s["runs"]), f"{s['median_ms']:.2f}",
+                          f"{s['p90_ms']:.2f}")  # fmt: skip
+    return table
 
 
 def run(args: argparse.Namespace) -> int:

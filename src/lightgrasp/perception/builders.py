@@ -89,6 +89,7 @@ def assemble(
         iou=cfg.iou,
         confidence=cfg.detector_confidence,
         limits=cfg.limits,
+        near_crop_margin=cfg.near_crop_margin,
     )
 
 

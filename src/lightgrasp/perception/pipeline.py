@@ -8,6 +8,12 @@ box (:func:`validate_mask`). Model files: see :mod:`lightgrasp.perception.models
 
     pipe = PerceptionPipeline.from_config(PipelineConfig())
     res = pipe.run(rgb, "soup_can", depth=depth)  # res.mask, res.obstacles, res.timings_s
+    res = pipe.run(rgb, "soup_can", depth=depth, expected_box=box)  # the near view
+
+With ``expected_box`` (where the far view says the item is, see
+:mod:`lightgrasp.perception.near_crop`) the detector runs once on a crop around it and
+never zooms; without one (or when the box misses the image) on the whole frame, zooming
+on a miss. ``res.passes`` names the detector passes a run paid for.
 """
 
 from __future__ import annotations
@@ -30,7 +36,8 @@ from lightgrasp.perception.models.prompt import (
     MaskRejectedError,
     validate_mask,
 )
-from lightgrasp.perception.models.protocols import Detector
+from lightgrasp.perception.models.protocols import Detector, Region, Resizable
+from lightgrasp.perception.near_crop import NEAR_CROP_MARGIN, NearCrop, cut_by_region, plan_crop
 from lightgrasp.perception.segment_fallback import FALLBACKS
 from lightgrasp.perception.stages import STAGES, MaskStage, StageClock, forward
 from lightgrasp.pipelines import (
@@ -74,6 +81,8 @@ class PipelineConfig:
     # (the two-scale detector: more accurate, slower).
     zoom_size: tuple[int, int] | None = (384, 672)
     zoom_mode: str = "on-miss"
+    # run(..., expected_box=b): detect in b grown by this x its larger side on each side
+    near_crop_margin: float = NEAR_CROP_MARGIN
     fallback: str = "auto"
     threads: int = 2
     limits: MaskLimits = field(default_factory=MaskLimits)
@@ -92,12 +101,17 @@ class PipelineConfig:
                 f"crop_max_zoom must be > 0 and crop_margin >= 0, got {self.crop_max_zoom}, "
                 f"{self.crop_margin}"
             )
+        if not self.near_crop_margin >= 0:
+            raise InputError(f"near_crop_margin must be >= 0, got {self.near_crop_margin}")
 
 
 @dataclass(frozen=True, eq=False)
 class PerceptionResult:
     """What one pipeline run saw. ``target`` indexes ``detections``; ``mask`` is None when
-    the item was not detected or its mask was rejected (``rejected`` says why)."""
+    the item was not detected or its mask was rejected (``rejected`` says why).
+    ``passes``: the detector passes paid for, in order: ``"full"`` (the whole frame at
+    the model's size), ``"zoom"`` (the whole frame at the zoom size), ``"crop"`` (the
+    ``detect_region`` around an expected box); ``()`` for :meth:`~PerceptionPipeline.segment`."""
 
     item: str | None
     detections: Detections
@@ -112,6 +126,8 @@ class PerceptionResult:
     check: MaskCheck | None = None
     rejected: str | None = None
     zoomed: bool = False  # the detections come from the zoom pass
+    passes: tuple[str, ...] = ()
+    detect_region: Region | None = None
 
     @property
     def box(self) -> tuple[float, float, float, float] | None:
@@ -171,6 +187,7 @@ class PerceptionPipeline:
         iou: float = 0.7,
         confidence: float | None = None,
         limits: MaskLimits | None = None,
+        near_crop_margin: float = NEAR_CROP_MARGIN,
     ) -> None:
         if not isinstance(name, str) or not name:
             raise InputError(f"a pipeline needs a name, got {name!r}")
@@ -187,6 +204,9 @@ class PerceptionPipeline:
         self.iou = _check_unit("iou", iou)
         self.confidence = None if confidence is None else _check_unit("confidence", confidence)
         self.limits = limits or MaskLimits()
+        if not near_crop_margin >= 0:
+            raise InputError(f"near_crop_margin must be >= 0, got {near_crop_margin}")
+        self.near_crop_margin = float(near_crop_margin)
 
     @classmethod
     def from_config(cls, cfg: PipelineConfig | None = None) -> PerceptionPipeline:
@@ -239,10 +259,14 @@ class PerceptionPipeline:
         *,
         depth: np.ndarray | None = None,
         confidence: float | None = None,
+        expected_box: Sequence[float] | np.ndarray | None = None,
     ) -> PerceptionResult:
         """Detect (and, for ``item``, segment) in an RGB uint8 frame. ``confidence``: the
         detection threshold of this call (default the configured one; the detectors only
-        return what they decoded, see ``PipelineConfig.decode_confidence``)."""
+        return what they decoded, see ``PipelineConfig.decode_confidence``).
+        ``expected_box``: the xyxy box where ``item`` should be (the near view, from the
+        far estimate): one pass on a crop around it; the whole frame once more only when
+        the item is not found there or touches the crop's edge."""
         first = self.first_pass
         if first is None:
             raise InputError("this pipeline was built without a detector: use segment()")
@@ -253,30 +277,79 @@ class PerceptionPipeline:
                 f"item {item!r} is not one of the model's classes: {', '.join(self.class_names)}"
             )
         conf = self.confidence if confidence is None else float(confidence)
-
-        def detect(model: Detector) -> Detections:
-            d = forward(model, img, clk, "detector")
-            return d if conf is None else d.with_confidence(conf)
-
-        dets = detect(first)
-        target = None if item is None else dets.best(item)
+        crop = None
+        if expected_box is not None and item is not None:
+            resizable = isinstance(first, Resizable) and first.resizable
+            crop = plan_crop(
+                expected_box, img.shape[:2], first.input_size,
+                margin=self.near_crop_margin, resizable=resizable,
+            )  # fmt: skip
         zoomed = False
-        zoom = self.detector_zoom
-        if zoom is not None and self.zoom_mode == "always":
-            dets = self.merge_scales(dets, detect(zoom))
-            target = None if item is None else dets.best(item)
-            clk.lap("postprocess")
-        elif zoom is not None and target is None and item is not None:
-            zdets = detect(zoom)
-            ztarget = zdets.best(item)
-            if ztarget is not None:
-                dets, target, zoomed = zdets, ztarget, True
+        if crop is not None and item is not None:
+            dets, target, passes = self._detect_in(img, item, crop, conf, clk)
+        else:
+            dets, target, passes, zoomed = self._detect_full(img, item, conf, clk)
+        region = None if crop is None else crop.region
+        seen = {"zoomed": zoomed, "passes": passes, "detect_region": region}
         if target is None:
             return PerceptionResult(
-                item, dets, None, None, np.zeros(img.shape[:2], bool), "none", clk.done()
-            )
+                item, dets, None, None, np.zeros(img.shape[:2], bool), "none", clk.done(),
+                **seen,  # type: ignore[arg-type]
+            )  # fmt: skip
         res = self._segment(img, item, dets, target, depth, clk)
-        return replace(res, zoomed=True) if zoomed else res
+        return replace(res, **seen)  # type: ignore[arg-type]
+
+    def _pass(
+        self,
+        model: Detector,
+        img: np.ndarray,
+        conf: float | None,
+        clk: StageClock,
+        region: Region | None = None,
+    ) -> Detections:
+        d = forward(model, img, clk, "detector", region)
+        return d if conf is None else d.with_confidence(conf)
+
+    def _detect_full(
+        self, img: np.ndarray, item: str | None, conf: float | None, clk: StageClock
+    ) -> tuple[Detections, int | None, tuple[str, ...], bool]:
+        """The whole frame at the model's size; the zoom pass on a miss (or always).
+        The last value: the detections are the zoom pass's alone."""
+        assert self.first_pass is not None
+        dets = self._pass(self.first_pass, img, conf, clk)
+        target = None if item is None else dets.best(item)
+        zoom = self.detector_zoom
+        if zoom is not None and self.zoom_mode == "always":
+            dets = self.merge_scales(dets, self._pass(zoom, img, conf, clk))
+            clk.lap("postprocess")
+            return dets, None if item is None else dets.best(item), ("full", "zoom"), False
+        if zoom is not None and target is None and item is not None:
+            zdets = self._pass(zoom, img, conf, clk)
+            ztarget = zdets.best(item)
+            if ztarget is not None:
+                return zdets, ztarget, ("full", "zoom"), True
+            return dets, None, ("full", "zoom"), False
+        return dets, target, ("full",), False
+
+    def _detect_in(
+        self, img: np.ndarray, item: str, crop: NearCrop, conf: float | None, clk: StageClock
+    ) -> tuple[Detections, int | None, tuple[str, ...]]:
+        """One pass on the crop (at its input size); the whole frame (no zoom) when the
+        item is not found there or its box touches an inner side of the crop (cut short)."""
+        first = self.first_pass
+        assert first is not None
+        shape = (int(img.shape[0]), int(img.shape[1]))
+        region = crop.region
+        model = first
+        if tuple(crop.input_hw) != tuple(first.input_size) and isinstance(first, Resizable):
+            model = first.at_input_size(crop.input_hw)
+        dets = self._pass(model, img, conf, clk, region)
+        target = dets.best(item)
+        whole = region == (0, 0, shape[1], shape[0])
+        if whole or (target is not None and not cut_by_region(dets.xyxy[target], region, shape)):
+            return dets, target, ("crop",)
+        dets = self._pass(first, img, conf, clk)
+        return dets, dets.best(item), ("crop", "full")
 
     def merge_scales(self, a: Detections, b: Detections) -> Detections:
         """The detections of two passes as one set: class-wise NMS at the model's IoU."""

@@ -44,6 +44,7 @@ class Detection:
     time_s: float  # frame in hand -> observation + 3D position
     pose2d: ObjectPose2D | None = None  # the mask's PCA pose
     points: ObjectPoints | None = None  # its 3-D points (the grasp planner reuses them)
+    arm2world: np.ndarray | None = None  # the arm base frame in the world at the frame
 
 
 @dataclass

@@ -53,12 +53,21 @@ class ModelPerceiver:
         return cls(PerceptionPipeline.from_config(cfg))
 
     def observe(
-        self, frame: Frame, item: str, *, min_confidence: float | None = None
+        self,
+        frame: Frame,
+        item: str,
+        *,
+        min_confidence: float | None = None,
+        expected_box: tuple[float, float, float, float] | None = None,
     ) -> ItemObservation:
         """The item's observation; :class:`ItemNotFoundError` when it is not detected above
         the threshold (``min_confidence``, else the configured one),
-        :class:`MaskRejectedError` when its mask fails the box check."""
-        res = self.pipeline.run(frame.rgb, item, depth=frame.depth, confidence=min_confidence)
+        :class:`MaskRejectedError` when its mask fails the box check. ``expected_box``:
+        detect in a crop around it (:meth:`PerceptionPipeline.run`)."""
+        res = self.pipeline.run(
+            frame.rgb, item, depth=frame.depth, confidence=min_confidence,
+            expected_box=expected_box,
+        )  # fmt: skip
         self.last = res
         if res.target is None:
             seen = ", ".join(sorted(set(res.detections.names))) or "nothing"
@@ -73,4 +82,5 @@ class ModelPerceiver:
             confidence=res.confidence,
             box_xyxy=(x1, y1, x2, y2),
             timings_s=dict(res.timings_s),
+            passes=res.passes,
         )

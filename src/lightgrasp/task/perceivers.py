@@ -30,17 +30,25 @@ class ItemObservation:
     confidence: float
     box_xyxy: tuple[float, float, float, float]
     timings_s: dict[str, float] = field(default_factory=dict)
+    passes: tuple[str, ...] = ()  # the detector passes paid for (PerceptionResult.passes)
 
 
 class Perceiver(Protocol):
     name: str
 
     def observe(
-        self, frame: Frame, item: str, *, min_confidence: float | None = None
+        self,
+        frame: Frame,
+        item: str,
+        *,
+        min_confidence: float | None = None,
+        expected_box: tuple[float, float, float, float] | None = None,
     ) -> ItemObservation:
         """The item in the frame. ``min_confidence``: a detection threshold for this call
         when it differs from the configured one (the task's coarse far view); perceivers
-        without confidences ignore it."""
+        without confidences ignore it. ``expected_box``: the xyxy box where the item
+        should be (the near view, projected from the far estimate): a model perceiver
+        detects in a crop around it; others ignore it."""
         ...
 
 
@@ -58,7 +66,12 @@ class OraclePerceiver:
         self.min_pixels = int(min_pixels)
 
     def observe(
-        self, frame: Frame, item: str, *, min_confidence: float | None = None
+        self,
+        frame: Frame,
+        item: str,
+        *,
+        min_confidence: float | None = None,
+        expected_box: tuple[float, float, float, float] | None = None,
     ) -> ItemObservation:
         gt = frame.ground_truth
         if gt is None:

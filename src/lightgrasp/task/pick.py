@@ -411,7 +411,9 @@ class PickAndPlace:
             self.log.add("recover_failed", reason=str(exc))
 
     # ------------------------------------------------------------------ sensing
-    def _detect(self, result: AttemptResult, item: str, *, coarse: bool) -> Detection:
+    def _detect(
+        self, result: AttemptResult, item: str, *, coarse: bool, prior: Detection | None = None
+    ) -> Detection:
         cap = sensing.capture(self.camera, self.arm, self.cfg.perception.camera_side, self.log)
         result.camera_side = cap.side
         result.last_frame, result.last_cam2base = cap.frame, cap.cam2base
@@ -424,6 +426,7 @@ class PickAndPlace:
             arm2world=self.arm2world(),
             log=self.log,
             coarse=coarse,
+            prior=prior,
         )
 
     def _detect_with_retries(self, at: Attempt, *, near: bool) -> Detection | Ended:
@@ -432,7 +435,8 @@ class PickAndPlace:
         last = ""
         for k in range(attempts):
             try:
-                return self._detect(at.result, at.item, coarse=not near)
+                prior = at.far if near else None  # the near view detects where far saw it
+                return self._detect(at.result, at.item, coarse=not near, prior=prior)
             except PerceptionError as exc:
                 last = str(exc)
                 self.log.add("fallback", what="detection", attempt=k + 1, reason=last)

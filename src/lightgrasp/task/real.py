@@ -59,7 +59,12 @@ class MaskFilePerceiver:
         self.min_pixels = int(min_pixels)
 
     def observe(
-        self, frame: Frame, item: str, *, min_confidence: float | None = None
+        self,
+        frame: Frame,
+        item: str,
+        *,
+        min_confidence: float | None = None,
+        expected_box: tuple[float, float, float, float] | None = None,
     ) -> ItemObservation:
         from lightgrasp.hardware.replay import read_labels
 

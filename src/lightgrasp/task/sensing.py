@@ -15,6 +15,7 @@ from lightgrasp.geometry import invert, transform_points
 from lightgrasp.hardware.protocols import Camera, CameraUnavailableError
 from lightgrasp.perception import Grasp, estimate_pose, object_points
 from lightgrasp.perception.grasp_options import GraspOptions, plan_grasp_options
+from lightgrasp.perception.near_crop import project_box
 from lightgrasp.task.attempt import Capture, Detection
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
@@ -50,16 +51,23 @@ def detect(
     arm2world: np.ndarray,
     log: EventLog,
     coarse: bool = False,
+    prior: Detection | None = None,
 ) -> Detection:
     """One detection on ``cap``; ``coarse`` (the far view) uses ``far_detector_confidence``.
-    :class:`ItemNotFoundError` below the threshold, :class:`DepthError` with too few
-    valid depth pixels (``motion.min_depth_pixels``)."""
+    ``prior`` (the far detection, for the near view): the perceiver is told where its
+    points now project (:func:`expected_box`). :class:`ItemNotFoundError` below the
+    threshold, :class:`DepthError` with too few valid depth pixels
+    (``motion.min_depth_pixels``)."""
     frame, cam2base = cap.frame, cap.cam2base
     t0 = time.perf_counter()
     p = task_cfg.perception
     threshold = p.far_detector_confidence if coarse else p.detector_confidence
+    box = None if prior is None else expected_box(prior, cap, arm2world)
     obs = perceiver.observe(
-        frame, item, min_confidence=threshold if threshold != p.detector_confidence else None
+        frame,
+        item,
+        min_confidence=threshold if threshold != p.detector_confidence else None,
+        expected_box=box,
     )
     if obs.confidence < threshold:
         raise ItemNotFoundError(
@@ -82,8 +90,23 @@ def detect(
         P_base=P_base,
         P_world=P_world,
         time_s=dt,
+        expected_box=box,
+        passes=list(obs.passes),
     )
-    return Detection(frame, obs, cam2base, P_base, P_world, dt, pose2d, pts)
+    return Detection(frame, obs, cam2base, P_base, P_world, dt, pose2d, pts, arm2world)
+
+
+def expected_box(
+    prior: Detection, cap: Capture, arm2world: np.ndarray
+) -> tuple[float, float, float, float] | None:
+    """Where the ``prior`` detection's 3-D points (taken with the base elsewhere) fall in
+    ``cap``'s image, the arm base now at ``arm2world``; None without its points or when
+    they miss the image."""
+    if prior.points is None or prior.arm2world is None or not len(prior.points):
+        return None
+    prior2now = invert(arm2world) @ prior.arm2world  # arm base then -> world -> now
+    P_now = transform_points(prior2now, prior.points.P_base)
+    return project_box(P_now, cap.cam2base, cap.frame.intrinsics)
 
 
 def plan(

@@ -8,7 +8,7 @@ stub too). Thresholds (confidence, IoU) belong to the adapter's constructor.
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -45,3 +45,14 @@ class Detector(Protocol):
 class Segmenter(Detector, Protocol):
     """A (class-agnostic) instance segmenter: as :class:`Detector`, and ``postprocess``
     always returns ``masks`` (N, H, W) in full-image pixels, also for a ``region``."""
+
+
+@runtime_checkable
+class Resizable(Protocol):
+    """A model that can be fed at other input sizes (a dynamic-shape ONNX): the near
+    view's crop pass uses a smaller input (``lightgrasp.perception.near_crop``)."""
+
+    @property
+    def resizable(self) -> bool: ...
+
+    def at_input_size(self, size: tuple[int, int]) -> Detector: ...

@@ -16,6 +16,7 @@ YOLOv8s-seg with one class).
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -94,6 +95,26 @@ class _YoloModel:
     @property
     def input_size(self) -> tuple[int, int]:
         return self.info.input_size
+
+    @property
+    def resizable(self) -> bool:
+        """The ONNX input has dynamic height and width (``lightgrasp train``'s exports)."""
+        return self.info.input_shape[2] is None and self.info.input_shape[3] is None
+
+    def at_input_size(self, size: tuple[int, int]) -> _YoloModel:
+        """This model fed at ``size`` (H, W), multiples of 32, sharing its session (a
+        dynamic-shape model only; :class:`InputError` otherwise)."""
+        hw = (int(size[0]), int(size[1]))
+        if hw == tuple(self.info.input_size):
+            return self
+        if not self.resizable or min(hw) < 32 or hw[0] % 32 or hw[1] % 32:
+            raise InputError(
+                f"{self.info.path.name}: cannot feed {hw} (dynamic-shape model and "
+                "multiples of 32 only)"
+            )
+        other = copy.copy(self)
+        other.info = replace(self.info, input_size=hw)
+        return other
 
     def preprocess(
         self, image: np.ndarray, region: tuple[int, int, int, int] | None = None
