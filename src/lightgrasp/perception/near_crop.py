@@ -24,7 +24,7 @@ import numpy as np
 
 from lightgrasp.errors import InputError
 from lightgrasp.geometry import CameraIntrinsics, check_transform, invert, transform_points
-from lightgrasp.perception.detections import box_pixels, check_boxes
+from lightgrasp.perception.detections import check_boxes
 
 Box = tuple[float, float, float, float]
 Region = tuple[int, int, int, int]
@@ -117,21 +117,20 @@ def plan_crop(
     if resizable:
         h_in = min(_stride_ceil(h * scale), _stride_ceil(H * scale))
         w_in = min(_stride_ceil(w * scale), _stride_ceil(W * scale))
-    w, h = max(w, w_in / scale), max(h, h_in / scale)
-    cx, cy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
-    x1, x2 = _inside(cx - w / 2, cx + w / 2, W)
-    y1, y2 = _inside(cy - h / 2, cy + h / 2, H)
-    return NearCrop(box_pixels((x1, y1, x2, y2), (H, W)), (h_in, w_in), float(scale))
+    # whole pixels, no more than the input holds at that scale (or the box needs)
+    wi = min(W, int(np.floor(max(w, w_in / scale) + 1e-6)))
+    hi = min(H, int(np.floor(max(h, h_in / scale) + 1e-6)))
+    x1, y1 = _start(0.5 * (b[0] + b[2]), wi, W), _start(0.5 * (b[1] + b[3]), hi, H)
+    return NearCrop((x1, y1, x1 + wi, y1 + hi), (h_in, w_in), float(scale))
 
 
 def _stride_ceil(v: float) -> int:
     return max(STRIDE, int(np.ceil(v / STRIDE - 1e-9)) * STRIDE)
 
 
-def _inside(lo: float, hi: float, limit: float) -> tuple[float, float]:
-    """[lo, hi) shifted inside [0, limit) (clipped where it is longer than that)."""
-    shift = max(0.0, -lo) - max(0.0, hi - limit)
-    return max(lo + shift, 0.0), min(hi + shift, limit)
+def _start(centre: float, size: int, limit: int) -> int:
+    """The first pixel of ``size`` pixels about ``centre``, shifted inside [0, limit)."""
+    return min(max(int(round(centre - size / 2.0)), 0), limit - size)
 
 
 def cut_by_region(
