@@ -84,6 +84,27 @@ def test_nms_matches_reference(seed: int) -> None:
     assert nms(np.zeros((0, 4)), np.zeros(0), 0.5).shape == (0,)
 
 
+@pytest.mark.parametrize("seed", range(20))
+def test_nms_matrix_and_greedy_loop_agree_on_dense_overlaps(seed: int) -> None:
+    """Long suppression chains (boxes sliding along a line), ties in score, and the
+    loop the matrix path hands over to above NMS_MATRIX_MAX boxes."""
+    from lightgrasp.perception.models import decode
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 200))
+    x = np.cumsum(rng.uniform(0, 6, n))
+    boxes = np.stack([x, np.zeros(n), x + 20, rng.uniform(10, 30, n)], axis=1)
+    scores = np.round(rng.random(n), 1)  # many ties
+    cls = rng.integers(0, 2, n)
+    thr = float(rng.uniform(0.1, 0.8))
+    got = nms(boxes, scores, thr, cls)
+    assert list(got) == _reference_nms(boxes, scores, thr, cls)
+    order = np.argsort(-scores, kind="stable")
+    shifted = boxes + cls[:, None] * 2.0 * (np.abs(boxes).max() + 1.0)
+    np.testing.assert_array_equal(decode._greedy_nms(shifted, order, thr, None), got)
+    np.testing.assert_array_equal(nms(boxes, scores, thr, cls, max_det=2), got[:2])
+
+
 def _synthetic(nc: int, nm: int, A: int, dets: list[tuple], seed: int = 0) -> np.ndarray:
     """(1, 4 + nc + nm, A) low-score noise with the given (anchor, cx, cy, w, h, cls, score)."""
     rng = np.random.default_rng(seed)

@@ -111,6 +111,23 @@ def test_mask_to_box_and_clip() -> None:
     assert box_mask((4, 3, 9, 6), (10, 12)).sum() == 15
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_mask_to_box_and_counts_match_a_per_mask_reference(seed: int) -> None:
+    from lightgrasp.perception.detections import mask_pixel_counts
+
+    rng = np.random.default_rng(seed)
+    m = rng.random((6, 37, 53)) > rng.uniform(0.9, 1.0, (6, 1, 1))
+    m[0] = False
+    m[1, 36, 52] = True
+    want = []
+    for mk in m:
+        ys, xs = np.nonzero(mk)
+        want.append([xs.min(), ys.min(), xs.max() + 1, ys.max() + 1] if len(xs) else [0] * 4)
+    np.testing.assert_array_equal(mask_to_box(m), want)
+    np.testing.assert_array_equal(mask_pixel_counts(m), m.reshape(6, -1).sum(axis=1))
+    assert mask_to_box(np.zeros((0, 4, 4), bool)).shape == (0, 4)
+
+
 def test_box_prompt_scores_formula() -> None:
     m = np.zeros((3, 20, 20), bool)
     m[0, 5:15, 5:15] = True  # exactly the box

@@ -118,7 +118,7 @@ class Detections:
     def area(self) -> np.ndarray:
         """Mask pixel counts when masks exist, else box areas (N,)."""
         if self.masks is not None:
-            return np.count_nonzero(self.masks.reshape(len(self), -1), axis=1).astype(float)
+            return mask_pixel_counts(self.masks).astype(float)
         return box_area(self.xyxy)
 
     def class_index(self, name: str) -> int:
@@ -241,14 +241,34 @@ def check_masks(masks: np.ndarray) -> np.ndarray:
     return m.astype(bool, copy=False)
 
 
+def mask_pixel_counts(masks: np.ndarray) -> np.ndarray:
+    """Pixels set in each of the (N, H, W) masks: (N,) int64.
+
+    One ``np.count_nonzero`` per mask: numpy's ``axis=`` count (and a sum of the
+    bools) over (N, H * W) runs several times slower than N whole-array counts, which
+    use its vectorised popcount."""
+    m = check_masks(masks)
+    return np.fromiter((np.count_nonzero(mk) for mk in m), np.int64, count=len(m))
+
+
 def mask_to_box(masks: np.ndarray) -> np.ndarray:
     """Tight xyxy box (N, 4) of each mask (exclusive x2, y2); empty masks give zeros."""
     m = check_masks(masks)
-    out = np.zeros((len(m), 4), np.float32)
-    for i, mk in enumerate(m):
-        rows, cols = np.flatnonzero(mk.any(axis=1)), np.flatnonzero(mk.any(axis=0))
-        if rows.size:
-            out[i] = (cols[0], rows[0], cols[-1] + 1, rows[-1] + 1)
+    if m.shape[1] == 0 or m.shape[2] == 0:
+        return np.zeros((len(m), 4), np.float32)
+    rows, cols = m.any(axis=2), m.any(axis=1)  # (N, H), (N, W)
+    some = rows.any(axis=1)
+    h, w = rows.shape[1], cols.shape[1]
+    out = np.stack(
+        [
+            np.argmax(cols, axis=1),
+            np.argmax(rows, axis=1),
+            w - np.argmax(cols[:, ::-1], axis=1),
+            h - np.argmax(rows[:, ::-1], axis=1),
+        ],
+        axis=1,
+    ).astype(np.float32)
+    out[~some] = 0.0
     return out
 
 
@@ -271,7 +291,7 @@ def box_prompt_scores(masks: np.ndarray, box: Sequence[float]) -> np.ndarray:
     """
     m = check_masks(masks)
     x1, y1, x2, y2 = box_pixels(box, m.shape[1:])
-    inside = np.count_nonzero(m[:, y1:y2, x1:x2].reshape(len(m), -1), axis=1).astype(float)
-    total = np.count_nonzero(m.reshape(len(m), -1), axis=1).astype(float)
+    inside = mask_pixel_counts(m[:, y1:y2, x1:x2]).astype(float)
+    total = mask_pixel_counts(m).astype(float)
     union = (x2 - x1) * (y2 - y1) + total - inside
     return np.where(union > 0, inside / np.maximum(union, 1e-12), 0.0)

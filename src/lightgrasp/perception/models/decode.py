@@ -22,6 +22,8 @@ from lightgrasp.perception.models.session import ModelFormatError
 
 STRIDES = (8, 16, 32)
 MAX_CANDIDATES = 30000
+#: Up to this many boxes NMS works on their IoU matrix (8 MB of float64 at 1024).
+NMS_MATRIX_MAX = 1024
 
 
 def expected_anchors(input_size: tuple[int, int]) -> int:
@@ -76,7 +78,12 @@ def nms(
     """Greedy non-maximum suppression; indices kept, highest score first.
 
     A box is dropped when its IoU with a kept box is above ``iou_threshold``; with
-    ``class_ids`` only boxes of the same class suppress each other.
+    ``class_ids`` only boxes of the same class suppress each other. Vectorised: the IoU
+    matrix of the boxes in score order, then the greedy rule ("kept unless a kept box
+    before it overlaps it") solved by fixed-point iteration, exact after at most as many
+    rounds as the longest chain of suppressions (a few; each round is one matrix-vector
+    product). Above :data:`NMS_MATRIX_MAX` boxes (an untrained model at a low threshold)
+    the IoU matrix would not fit: the greedy loop, one kept box at a time.
     """
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     s = np.asarray(scores, dtype=np.float64).reshape(-1)
@@ -85,9 +92,33 @@ def nms(
     if class_ids is not None:  # shift each class far apart: boxes of different classes
         span = float(np.abs(b).max()) + 1.0  # never overlap
         b = b + np.asarray(class_ids, dtype=np.float64).reshape(-1, 1) * 2.0 * span
+    order = np.argsort(-s, kind="stable")
+    if len(b) > NMS_MATRIX_MAX:
+        return _greedy_nms(b, order, iou_threshold, max_det)
+    x1, y1, x2, y2 = b[order].T
+    areas = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
+    w = np.clip(np.minimum(x2[:, None], x2[None]) - np.maximum(x1[:, None], x1[None]), 0, None)
+    h = np.clip(np.minimum(y2[:, None], y2[None]) - np.maximum(y1[:, None], y1[None]), 0, None)
+    inter = w * h
+    iou = inter / np.maximum(areas[:, None] + areas[None] - inter, 1e-12)
+    # over[i, j]: the earlier box i suppresses the later j if i is kept
+    over = np.triu(iou > iou_threshold, k=1)
+    keep = np.ones(len(b), bool)
+    while True:
+        nxt = ~(over & keep[:, None]).any(axis=0)
+        if np.array_equal(nxt, keep):
+            break
+        keep = nxt
+    kept = order[keep]
+    return kept if max_det is None else kept[: int(max_det)]
+
+
+def _greedy_nms(
+    b: np.ndarray, order: np.ndarray, iou_threshold: float, max_det: int | None
+) -> np.ndarray:
+    """The greedy rule one kept box at a time (memory linear in the boxes)."""
     x1, y1, x2, y2 = b.T
     areas = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
-    order = np.argsort(-s, kind="stable")
     keep: list[int] = []
     limit = len(order) if max_det is None else int(max_det)
     while order.size and len(keep) < limit:
@@ -138,20 +169,21 @@ def decode_predictions(
             f"expected a YOLO output (1, {4 + nc + nm}, anchors), got {tuple(np.shape(pred))}"
         )
     scores = p[4 : 4 + nc]
-    cls = np.argmax(scores, axis=0)
-    best = scores[cls, np.arange(p.shape[1])]
-    cand = np.flatnonzero(best >= confidence)
+    best_all = scores.max(axis=0)
+    cand = np.flatnonzero(best_all >= confidence)  # the class only where it counts
+    best = best_all[cand]
     if cand.size > MAX_CANDIDATES:
-        cand = cand[np.argsort(-best[cand], kind="stable")[:MAX_CANDIDATES]]
+        top = np.argsort(-best, kind="stable")[:MAX_CANDIDATES]
+        cand, best = cand[top], best[top]
+    cls = np.argmax(scores[:, cand], axis=0)
     cx, cy, w, h = p[0:4, cand]
     xyxy = np.stack([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2], axis=1)
-    keep = nms(xyxy, best[cand], iou, None if agnostic else cls[cand], max_det=max_det)
-    sel = cand[keep]
+    keep = nms(xyxy, best, iou, None if agnostic else cls, max_det=max_det)
     return RawDetections(
         xyxy=xyxy[keep].astype(np.float32),
-        confidence=best[sel].astype(np.float32),
-        class_id=cls[sel].astype(np.int64),
-        coeffs=p[4 + nc :, sel].T.astype(np.float32) if nm else None,
+        confidence=best[keep].astype(np.float32),
+        class_id=cls[keep].astype(np.int64),
+        coeffs=p[4 + nc :, cand[keep]].T.astype(np.float32) if nm else None,
     )
 
 
