@@ -170,9 +170,8 @@ def test_perf_missing_models_exit_2(tmp_path, capsys) -> None:
     _exit2(["perf", "--models", str(tmp_path)], "yolo11n_grocery_det_int8.onnx", capsys)
 
 
-def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
-    """On the sample frame (stood in for the rendered ones): every stage timed, the
-    ground-truth fallback used since the random models find nothing."""
+def _sample_frames() -> dict[str, np.ndarray]:
+    """The sample frame as perf's cache holds one frame."""
     import cv2
 
     from lightgrasp.geometry import pose_to_matrix
@@ -181,7 +180,7 @@ def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
     k = cam["intrinsics"]
     rgb = cv2.cvtColor(cv2.imread(IMAGE), cv2.COLOR_BGR2RGB)
     mask = cv2.imread(str(SAMPLES / "shelf_can_mask.png"), cv2.IMREAD_GRAYSCALE) > 0
-    frames = {
+    return {
         "rgb": rgb[None],
         "depth": np.load(DEPTH)[None],
         "cam2base": pose_to_matrix(cam["cam2base_pose"])[None],
@@ -190,6 +189,41 @@ def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
         "gt": mask.astype(np.int32)[None],
         "gt_target": np.array([1]),
     }
+
+
+def test_perf_near_view_detects_in_the_crop_of_the_far_estimate(
+    models, tmp_path, monkeypatch, capsys
+) -> None:
+    """The sample frame twice, as a far view and the near view after it (the base did not
+    move): the near runs are given the far estimate's box and detect in a crop with a
+    dynamic-shape detector (then the whole frame: the random-weight models find nothing
+    there), on the whole frame with a static one."""
+    dynamic = tmp_path / "models"
+    shutil.copytree(models, dynamic)
+    shutil.copy(FIX / "tiny_detector_dynamic.onnx", dynamic / MODEL_FILES["detector"])
+    one = _sample_frames()
+    frames = {k: np.concatenate([v, v]) for k, v in one.items()}
+    frames["arm2world"] = np.stack([np.eye(4), np.eye(4)])
+    frames["far_index"] = np.array([-1, 0])
+    monkeypatch.setattr(perf, "load_frames", lambda seed, cache=None: frames)
+    args = ["perf", "--precision", "fp32", "--frames", "4", "--warmup", "0", "--json"]
+
+    def near_passes(*extra: str) -> list[str]:
+        assert main([*args, *extra]) == 0
+        r = json.loads(capsys.readouterr().out)
+        assert [run["view"] for run in r["runs"]] == ["far", "near", "far", "near"]
+        assert r["counts"]["far_estimate_from_ground_truth"] == (0 if "--no-crop" in extra else 1)
+        return [run["passes"] for run in r["runs"] if run["view"] == "near"]
+
+    assert near_passes("--models", str(dynamic)) == ["crop+full", "crop+full"]
+    assert near_passes("--models", str(models)) == ["full", "full"]  # static: whole frame
+    assert near_passes("--models", str(dynamic), "--no-crop") == ["full+zoom", "full+zoom"]
+
+
+def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
+    """On the sample frame (stood in for the rendered ones): every stage timed, the
+    ground-truth fallback used since the random models find nothing."""
+    frames = _sample_frames()
     monkeypatch.setattr(perf, "load_frames", lambda seed, cache=None: frames)
     assert (
         main(
@@ -225,6 +259,10 @@ def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
     assert r["total"]["median_ms"] >= r["non_network"]["median_ms"] > 0
     assert r["peak_rss_mb"] > 0 and r["machine"]["cpu_model"]
     assert r["models"]["detector"]["input_hw"] == [192, 320]
+    # which detector passes each run paid for: these frames have no far view before them
+    assert [run["view"] for run in r["runs"]] == ["far"] * 3
+    assert sum(g["runs"] for g in r["passes"].values()) == 3
+    assert set(r["passes"]) <= {"full", "full+zoom"} and r["views"]["far"]["runs"] == 3
     assert (
         main(
             [

@@ -345,8 +345,9 @@ class PerceptionPipeline:
             model = first.at_input_size(crop.input_hw)
         dets = self._pass(model, img, conf, clk, region)
         target = dets.best(item)
-        whole = region == (0, 0, shape[1], shape[0])
-        if whole or (target is not None and not cut_by_region(dets.xyxy[target], region, shape)):
+        if region == (0, 0, shape[1], shape[0]):  # the crop is the whole frame
+            return dets, target, ("full",)
+        if target is not None and not cut_by_region(dets.xyxy[target], region, shape):
             return dets, target, ("crop",)
         dets = self._pass(first, img, conf, clk)
         return dets, dets.best(item), ("crop", "full")
