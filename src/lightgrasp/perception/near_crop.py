@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lightgrasp.errors import InputError
-from lightgrasp.geometry import CameraIntrinsics, check_transform, invert, transform_points
+from lightgrasp.geometry import CameraIntrinsics, check_transform
 from lightgrasp.perception.detections import check_boxes
 
 Box = tuple[float, float, float, float]
@@ -53,7 +53,8 @@ def project_box(
     P = np.asarray(P_base, dtype=float)
     if P.ndim != 2 or P.shape[1] != 3 or not np.all(np.isfinite(P)):
         raise InputError(f"P_base must be finite (N, 3) points, got shape {P.shape}")
-    P_cam = transform_points(invert(check_transform(cam2base, name="cam2base")), P)
+    c2b = check_transform(cam2base, name="cam2base")
+    P_cam = (P - c2b[:3, 3]) @ c2b[:3, :3]  # base2cam of a rigid transform: R^T (P - t)
     P_cam = P_cam[P_cam[:, 2] >= min_depth]
     if not len(P_cam):
         return None
