@@ -256,7 +256,8 @@ def mask_to_box(masks: np.ndarray) -> np.ndarray:
     m = check_masks(masks)
     if m.shape[1] == 0 or m.shape[2] == 0:
         return np.zeros((len(m), 4), np.float32)
-    rows, cols = m.any(axis=2), m.any(axis=1)  # (N, H), (N, W)
+    rows: np.ndarray = np.any(m, axis=2)  # (N, H)
+    cols: np.ndarray = np.any(m, axis=1)  # (N, W)
     some = rows.any(axis=1)
     h, w = rows.shape[1], cols.shape[1]
     out = np.stack(
