@@ -255,6 +255,8 @@ class YoloSegmenter(_YoloModel):
         coeffs = raw.coeffs if raw.coeffs is not None else np.zeros((0, self.nm), np.float32)
         masks = decode_masks(coeffs, protos, boxes, lb, self.input_size, image_shape)
         keep = masks.any(axis=(1, 2))  # as Ultralytics: drop detections with empty masks
+        if keep.all():  # the usual case: no copy of the (K, H, W) masks
+            return Detections(boxes, raw.confidence, raw.class_id, masks, self.class_names)
         return Detections(
             boxes[keep], raw.confidence[keep], raw.class_id[keep], masks[keep], self.class_names
         )
