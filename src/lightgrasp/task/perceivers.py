@@ -5,6 +5,10 @@ A perceiver turns one camera frame and the name of the wanted item into an
 obstacles, a confidence). Everything after the mask is the shared pipeline
 (``lightgrasp.perception``). The oracle reads the simulator's instance render; the
 model perceiver (detector + segmenter, ONNX) is added by the perception models.
+
+Picking by position (``--target leftmost``) needs every object in the frame, whatever
+it is: an :class:`ObjectPerceiver` also offers ``observe_all``, one observation per
+object, each named :data:`OBJECT` (the task never learns what the product is).
 """
 
 from __future__ import annotations
@@ -16,6 +20,9 @@ import numpy as np
 
 from lightgrasp.errors import PerceptionError
 from lightgrasp.hardware.protocols import Frame
+
+#: The name every observation of ``observe_all`` carries.
+OBJECT = "object"
 
 
 class ItemNotFoundError(PerceptionError):
@@ -44,6 +51,36 @@ class Perceiver(Protocol):
         ...
 
 
+class ObjectPerceiver(Perceiver, Protocol):
+    """A perceiver that can also see every object in a frame (class-agnostic)."""
+
+    def observe_all(
+        self, frame: Frame, *, min_confidence: float | None = None, far: bool = False
+    ) -> tuple[ItemObservation, ...]:
+        """One observation per object seen (named :data:`OBJECT`, each with the other
+        objects as obstacles), in no particular order; empty when there is none.
+        ``far``: a view from afar (small objects: a perceiver may look harder)."""
+        ...
+
+
+def can_observe_all(perceiver: object) -> bool:
+    """Whether ``perceiver`` offers ``observe_all`` (picking by position)."""
+    return callable(getattr(perceiver, "observe_all", None))
+
+
+def objects_from_labels(labels: np.ndarray, min_pixels: int) -> tuple[ItemObservation, ...]:
+    """One observation per label value > 0 with at least ``min_pixels`` pixels."""
+    ids, counts = np.unique(labels[labels > 0], return_counts=True)
+    seen = labels > 0
+    out = []
+    for k, n in zip(ids, counts, strict=True):
+        if n < min_pixels:
+            continue
+        mask = labels == k
+        out.append(ItemObservation(OBJECT, mask, seen & ~mask, 1.0, box_of(mask)))
+    return tuple(out)
+
+
 def box_of(mask: np.ndarray) -> tuple[float, float, float, float]:
     ys, xs = np.nonzero(mask)
     return (float(xs.min()), float(ys.min()), float(xs.max() + 1), float(ys.max() + 1))
@@ -70,3 +107,12 @@ class OraclePerceiver:
             raise ItemNotFoundError(f"{item} not detected ({n} mask pixels < {self.min_pixels})")
         obstacles = (gt.instance_ids > 0) & ~mask
         return ItemObservation(item, mask, obstacles, 1.0, box_of(mask))
+
+    def observe_all(
+        self, frame: Frame, *, min_confidence: float | None = None, far: bool = False
+    ) -> tuple[ItemObservation, ...]:
+        """Every simulator instance with at least ``min_pixels`` pixels, as "object"."""
+        gt = frame.ground_truth
+        if gt is None:
+            raise PerceptionError("oracle perception needs simulator ground truth in the frame")
+        return objects_from_labels(gt.instance_ids, self.min_pixels)

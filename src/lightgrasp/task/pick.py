@@ -46,6 +46,8 @@ from lightgrasp.task.outcomes import (
 from lightgrasp.task.perceivers import Perceiver
 from lightgrasp.task.poses import midway, wrist_camera_box, wrist_turn_to
 from lightgrasp.task.site import Site
+from lightgrasp.task.targeting import TargetContext, detect_target
+from lightgrasp.task.targets import target_rule
 
 Step = State | Ended
 
@@ -411,13 +413,31 @@ class PickAndPlace:
             self.log.add("recover_failed", reason=str(exc))
 
     # ------------------------------------------------------------------ sensing
-    def _detect(self, result: AttemptResult, item: str, *, coarse: bool) -> Detection:
+    def _detect(self, at: Attempt, *, coarse: bool) -> Detection:
+        """The named item's detection, or a positional target's (``leftmost`` ...:
+        :mod:`lightgrasp.task.targeting`; the near view re-identifies the far choice)."""
+        result = at.result
         cap = sensing.capture(self.camera, self.arm, self.cfg.perception.camera_side, self.log)
         result.camera_side = cap.side
         result.last_frame, result.last_cam2base = cap.frame, cap.cam2base
+        rule = target_rule(at.item)
+        if rule is not None:
+            board = self.site.board
+            if board is None:
+                raise InputError(f"target {rule!r} needs the site's grasp board region")
+            estimate = None if coarse else need(at.far, "far detection").P_world
+            return detect_target(
+                cap,
+                TargetContext(rule, board, self.site.shelf_yaw, estimate),
+                perceiver=self.perceiver,
+                task_cfg=self.cfg,
+                robot_cfg=self.robot,
+                arm2world=self.arm2world(),
+                log=self.log,
+            )
         return sensing.detect(
             cap,
-            item,
+            at.item,
             perceiver=self.perceiver,
             task_cfg=self.cfg,
             robot_cfg=self.robot,
@@ -432,7 +452,7 @@ class PickAndPlace:
         last = ""
         for k in range(attempts):
             try:
-                return self._detect(at.result, at.item, coarse=not near)
+                return self._detect(at, coarse=not near)
             except PerceptionError as exc:
                 last = str(exc)
                 self.log.add("fallback", what="detection", attempt=k + 1, reason=last)

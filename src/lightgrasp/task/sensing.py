@@ -19,7 +19,7 @@ from lightgrasp.task.attempt import Capture, Detection
 from lightgrasp.task.events import EventLog
 from lightgrasp.task.gate import GatedArm
 from lightgrasp.task.outcomes import Outcome, TaskFault, ValueRangeError
-from lightgrasp.task.perceivers import ItemNotFoundError, Perceiver
+from lightgrasp.task.perceivers import ItemNotFoundError, ItemObservation, Perceiver
 
 
 def capture(camera: Camera, arm: GatedArm, primary: str, log: EventLog) -> Capture:
@@ -54,7 +54,7 @@ def detect(
     """One detection on ``cap``; ``coarse`` (the far view) uses ``far_detector_confidence``.
     :class:`ItemNotFoundError` below the threshold, :class:`DepthError` with too few
     valid depth pixels (``motion.min_depth_pixels``)."""
-    frame, cam2base = cap.frame, cap.cam2base
+    frame = cap.frame
     t0 = time.perf_counter()
     p = task_cfg.perception
     threshold = p.far_detector_confidence if coarse else p.detector_confidence
@@ -65,14 +65,9 @@ def detect(
         raise ItemNotFoundError(
             f"{item} detected with confidence {obs.confidence:.2f} < {threshold:.2f}"
         )
-    lo, hi = robot_cfg.camera.depth_range_m
-    pose2d = estimate_pose(obs.mask)
-    pts = object_points(pose2d, frame.depth, frame.intrinsics, cam2base, min_depth=lo, max_depth=hi)
-    if len(pts) < task_cfg.motion.min_depth_pixels:
-        raise DepthError(f"{item}: only {len(pts)} valid depth pixels in its mask")
-    P_base = np.median(pts.P_base, axis=0)
-    P_world = transform_points(arm2world, P_base)
-    dt = time.perf_counter() - t0
+    det = locate(cap, obs, item, robot_cfg=robot_cfg, task_cfg=task_cfg, arm2world=arm2world)
+    det.time_s = dt = time.perf_counter() - t0
+    P_base, P_world = det.P_base, det.P_world
     log.add(
         "detection",
         item=item,
@@ -83,7 +78,30 @@ def detect(
         P_world=P_world,
         time_s=dt,
     )
-    return Detection(frame, obs, cam2base, P_base, P_world, dt, pose2d, pts)
+    return det
+
+
+def locate(
+    cap: Capture,
+    obs: ItemObservation,
+    what: str,
+    *,
+    robot_cfg: RobotConfig,
+    task_cfg: TaskConfig,
+    arm2world: np.ndarray,
+) -> Detection:
+    """``obs`` in 3-D: its PCA pose, its points and centre (the median of its points,
+    arm base and world frames); :class:`DepthError` naming ``what`` with fewer than
+    ``motion.min_depth_pixels`` valid depth pixels in the mask. ``time_s`` is left 0."""
+    frame, cam2base = cap.frame, cap.cam2base
+    lo, hi = robot_cfg.camera.depth_range_m
+    pose2d = estimate_pose(obs.mask)
+    pts = object_points(pose2d, frame.depth, frame.intrinsics, cam2base, min_depth=lo, max_depth=hi)
+    if len(pts) < task_cfg.motion.min_depth_pixels:
+        raise DepthError(f"{what}: only {len(pts)} valid depth pixels in its mask")
+    P_base = np.median(pts.P_base, axis=0)
+    P_world = transform_points(arm2world, P_base)
+    return Detection(frame, obs, cam2base, P_base, P_world, 0.0, pose2d, pts)
 
 
 def plan(

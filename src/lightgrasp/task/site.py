@@ -8,6 +8,7 @@ import numpy as np
 
 from lightgrasp.config.world import WorldConfig
 from lightgrasp.hardware.protocols import BasePose
+from lightgrasp.task.targets import BoardRegion, board_region
 
 
 @dataclass(frozen=True)
@@ -16,7 +17,8 @@ class Site:
 
     ``start`` is the far-view pose ~1.5 m in front of the shelf; ``shelf_yaw`` and
     ``table_yaw`` are the base headings that face the shelf and the delivery table;
-    ``delivery_slots`` are world (x, y) points on the table top, used in order.
+    ``delivery_slots`` are world (x, y) points on the table top, used in order;
+    ``board`` is the grasp board's region (objects picked by position must be in it).
     """
 
     start: BasePose
@@ -26,6 +28,7 @@ class Site:
     table_top_z: float
     delivery_slots: tuple[tuple[float, float], ...]
     observe_q: tuple[float, ...]
+    board: BoardRegion | None = None
 
     @property
     def observe_q_array(self) -> np.ndarray:
@@ -43,4 +46,5 @@ def site_from_world(world_cfg: WorldConfig) -> Site:
         table_top_z=t.top_z,
         delivery_slots=tuple(t.slots),
         observe_q=tuple(r.observe_q),
+        board=board_region(world_cfg),
     )
