@@ -23,6 +23,7 @@ from lightgrasp.errors import InputError
 __all__ = [
     "DEFAULT_PIPELINE",
     "MODEL_FILES",
+    "OBJECTS_PIPELINE",
     "PIPELINES",
     "PRECISIONS",
     "ModelRole",
@@ -40,6 +41,8 @@ MODEL_FILES = {
     "segmenter": "yolo11n_grocery_seg.onnx",
     "crop-segmenter": "yolo11n_grocery_seg_crops.onnx",
     "one-stage": "yolo11n_grocery_seg_items.onnx",
+    # one class, "object": any product on the board (class-agnostic picking by position)
+    "object-detector": "yolo11n_grocery_det_objects.onnx",
 }
 
 #: Numeric precision -> suffix before ``.onnx`` of every model file of a pipeline
@@ -115,6 +118,24 @@ PIPELINES: dict[str, PipelineSpec] = {
             f"{_BUILDERS}:two_stage_crop",
         ),
         PipelineSpec(
+            "two-stage-crop-objects",
+            "object detector (one class, any product) -> the crop segmenter: picking by "
+            "position (--target leftmost)",
+            (
+                ModelRole(
+                    "detector",
+                    (MODEL_FILES["object-detector"],),
+                    "YOLO11n detect, one class `object` (class-agnostic NMS)",
+                ),
+                ModelRole(
+                    "segmenter",
+                    (MODEL_FILES["crop-segmenter"], MODEL_FILES["segmenter"]),
+                    "class-agnostic YOLO11n-seg trained on box-prompt crops",
+                ),
+            ),
+            "lightgrasp.perception.agnostic:two_stage_crop_objects",
+        ),
+        PipelineSpec(
             "two-stage-full",
             "detector -> segment the whole frame -> FastSAM's box-prompt choice (the paper's)",
             (
@@ -149,6 +170,8 @@ PIPELINES: dict[str, PipelineSpec] = {
     )
 }
 DEFAULT_PIPELINE = "two-stage-crop"
+#: The pipeline positional targets use with model perception unless told otherwise.
+OBJECTS_PIPELINE = "two-stage-crop-objects"
 
 
 def check_pipeline(name: str) -> PipelineSpec:

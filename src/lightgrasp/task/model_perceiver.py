@@ -4,19 +4,30 @@ the configured pipeline, the other objects' masks as obstacles.
 
     perceiver = ModelPerceiver.from_task_config(task_cfg)  # perception.pipeline, models/
     obs = perceiver.observe(frame, "tomato_soup_can")
+    every = perceiver.observe_all(frame)  # class-agnostic: every detection, "object"
+
+``observe_all`` treats every detection as an object whatever its class (NMS across
+classes, so a many-class detector gives one box per object); the ``two-stage-crop-objects``
+pipeline's one-class detector is made for it.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
+
+import numpy as np
 
 from lightgrasp.config.robot import RobotConfig, load_robot_config
 from lightgrasp.config.task import TaskConfig
 from lightgrasp.hardware.protocols import Frame
+from lightgrasp.perception.detections import Detections
+from lightgrasp.perception.models.decode import nms
 from lightgrasp.perception.models.prompt import MaskRejectedError
 from lightgrasp.perception.pipeline import PerceptionPipeline, PerceptionResult
 from lightgrasp.perception.settings import pipeline_config
-from lightgrasp.task.perceivers import ItemNotFoundError, ItemObservation
+from lightgrasp.perception.stages import StageClock, forward
+from lightgrasp.task.perceivers import OBJECT, ItemNotFoundError, ItemObservation
 
 
 class ModelPerceiver:
@@ -74,3 +85,51 @@ class ModelPerceiver:
             box_xyxy=(x1, y1, x2, y2),
             timings_s=dict(res.timings_s),
         )
+
+    def observe_all(
+        self, frame: Frame, *, min_confidence: float | None = None, far: bool = False
+    ) -> tuple[ItemObservation, ...]:
+        """Every object detected above the threshold, each with its mask (the box-prompted
+        segmenter) and the other objects as obstacles (their masks, or the boxes whose
+        mask was rejected). ``far``: the detector's zoom pass runs as well (small
+        objects). Objects whose mask fails the box check are left out."""
+        t0 = time.perf_counter()
+        dets = self.objects(frame, min_confidence=min_confidence, far=far)
+        masks, rejected = [], np.zeros(frame.depth.shape, bool)
+        for k in range(len(dets)):
+            res = self.pipeline.segment(frame.rgb, dets.xyxy[k], depth=frame.depth)
+            if res.mask is None:
+                x1, y1, x2, y2 = (int(round(float(v))) for v in dets.xyxy[k])
+                rejected[max(y1, 0) : max(y2, 0), max(x1, 0) : max(x2, 0)] = True
+                continue
+            masks.append((k, res.mask, res.obstacles))
+        seen = rejected.copy()
+        for _, mask, _ in masks:
+            seen |= mask
+        dt = time.perf_counter() - t0
+        out = []
+        for k, mask, obstacles in masks:
+            x1, y1, x2, y2 = (float(v) for v in dets.xyxy[k])
+            out.append(ItemObservation(
+                OBJECT, mask, (obstacles | seen) & ~mask, float(dets.confidence[k]),
+                (x1, y1, x2, y2), {"total": dt},
+            ))  # fmt: skip
+        return tuple(out)
+
+    def objects(
+        self, frame: Frame, *, min_confidence: float | None = None, far: bool = False
+    ) -> Detections:
+        """The frame's detections as objects: both detector passes when ``far`` (and the
+        pipeline has a zoom pass), then NMS across classes."""
+        pipe = self.pipeline
+        res = pipe.run(frame.rgb, None, depth=frame.depth, confidence=min_confidence)
+        dets = res.detections
+        zoom = pipe.detector_zoom
+        if far and zoom is not None and pipe.zoom_mode != "always":
+            conf = pipe.confidence if min_confidence is None else min_confidence
+            zd = forward(zoom, frame.rgb, StageClock(), "detector")
+            dets = Detections.concat([dets, zd if conf is None else zd.with_confidence(conf)])
+        if len(dets) == 0:
+            return dets
+        keep = nms(dets.xyxy, dets.confidence, pipe.iou)
+        return dets[np.sort(np.asarray(keep, dtype=np.int64))]

@@ -128,14 +128,36 @@ class _YoloModel:
         raise NotImplementedError
 
 
+#: The one class name of a class-agnostic detector.
+OBJECT_CLASS = "object"
+
+
 class YoloDetector(_YoloModel):
-    """YOLO11 / YOLOv8 detection ONNX: one output (1, 4 + nc, A)."""
+    """YOLO11 / YOLOv8 detection ONNX: one output (1, 4 + nc, A).
+
+    ``class_agnostic``: every detection is an :data:`OBJECT_CLASS` (class id 0, one
+    class name) and NMS runs across classes, so a many-class model stands in for a
+    one-class "object" detector (and a one-class model only gets that name)."""
 
     task = "detect"
     role = "detector"
 
-    def __init__(self, path: str | Path, *, confidence: float = 0.7, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        confidence: float = 0.7,
+        class_agnostic: bool = False,
+        **kwargs: Any,
+    ) -> None:
+        if class_agnostic:
+            kwargs["agnostic"] = True
         super().__init__(path, confidence=confidence, **kwargs)
+        self.class_agnostic = bool(class_agnostic)
+
+    @property
+    def class_names(self) -> tuple[str, ...]:
+        return (OBJECT_CLASS,) if self.class_agnostic else self.info.class_names
 
     def _check_layout(self, info: ModelInfo) -> int:
         shapes = info.output_shapes
@@ -165,8 +187,9 @@ class YoloDetector(_YoloModel):
         if len(outputs) != 1:
             raise ModelFormatError(f"detector returned {len(outputs)} outputs, expected 1")
         raw = self._raw(outputs[0], nm=0)
+        ids = np.zeros_like(raw.class_id) if self.class_agnostic else raw.class_id
         return Detections(
-            lb.to_image(raw.xyxy, clip=True), raw.confidence, raw.class_id, None, self.class_names
+            lb.to_image(raw.xyxy, clip=True), raw.confidence, ids, None, self.class_names
         )
 
 
