@@ -84,12 +84,18 @@ def results_document(
             },
             "summary": level_summary["summary"],
         }
-    return {
+    document = {
         "schema": SCHEMA,
         "meta": meta.to_dict(),
         "levels": levels,
         "summary": summary["summary"],
     }
+    clear = meta.extra.get("clear_shelf")
+    if clear is not None:  # bench --clear-shelf: delivered items / items on the shelf
+        from lightgrasp.bench.clear_summary import clear_shelf_summary
+
+        document["clear_shelf"] = clear_shelf_summary(records, clear)
+    return document
 
 
 def load_results(path: str | Path) -> tuple[list[AttemptRecord], BenchMeta]:
@@ -217,6 +223,12 @@ def results_markdown(
         "CSR = FPS / W = 1 / (average time x W).",
         "",
     ]
+    clear = meta.extra.get("clear_shelf")
+    if clear is not None:
+        from lightgrasp.bench.clear_summary import clear_shelf_markdown, clear_shelf_summary
+
+        lines += clear_shelf_markdown(clear_shelf_summary(records, clear))
+        lines += ["The tables below count attempts (the item each one moved).", ""]
     for level, items in grouped.items():
         level_summary = summary["levels"][str(level)]
         lines += [f"## Level {level}", "", TABLE_HEADER, "|" + " --- |" * 7]

@@ -59,6 +59,7 @@ class BenchOptions:
     models_dir: Path | None = None
     save_frames: str = "none"  # none | failed | all: the attempts' camera frames
     executor: ExecutorSpec = field(default_factory=ExecutorSpec)
+    clear_shelf_target: str | None = None  # --clear-shelf: leftmost / rightmost / nearest
 
 
 def write_trial_files(out: Path, result: TrialResult, level: int, trial: int) -> None:
@@ -85,14 +86,33 @@ def _resumed(opts: BenchOptions, out: Path) -> list[AttemptRecord]:
             f"--resume: {results_path} was made with seed {old_meta.seed} and perception "
             f"{old_meta.perception}, not {opts.seed} / {opts.perception}"
         )
+    old_target = old_meta.extra.get("clear_shelf", {}).get("target")
+    if old_target != opts.clear_shelf_target:
+        raise InputError(
+            f"--resume: {results_path} was made with clear-shelf target {old_target}, "
+            f"not {opts.clear_shelf_target}"
+        )
     return records
 
 
 def finished_trials(
-    records: Iterable[AttemptRecord], orders: dict[tuple[int, int], list[str]]
+    records: Iterable[AttemptRecord],
+    orders: dict[tuple[int, int], list[str]],
+    *,
+    clear_shelf: bool = False,
 ) -> dict[tuple[int, int], tuple[AttemptRecord, ...]]:
     """Trials whose every item has a record (in scene order); partial trials are dropped:
-    they are re-run from their start (same seed, same scene)."""
+    they are re-run from their start (same seed, same scene). ``clear_shelf``: a trial
+    is finished when its last attempt says how the trial ended (``trial_end``)."""
+    if clear_shelf:
+        attempts: dict[tuple[int, int], list[AttemptRecord]] = {}
+        for r in records:
+            attempts.setdefault((r.level, r.trial), []).append(r)
+        return {
+            key: tuple(rs)
+            for key, rs in attempts.items()
+            if key in orders and "trial_end" in rs[-1].extra
+        }
     by_trial: dict[tuple[int, int], dict[str, AttemptRecord]] = {}
     for r in records:
         by_trial.setdefault((r.level, r.trial), {})[r.item] = r
@@ -125,7 +145,7 @@ def _run_jobs(
             done[job.key] = result.records
             write_results(out, ordered_records(plan, done), meta, item_masses_g=masses, plots=False)
             fails = sum(not r.success for r in result.records)
-            bar.advance(len(result.records), status=f"L{level} t{trial}: {fails} failed")
+            bar.advance(len(orders[job.key]), status=f"L{level} t{trial}: {fails} failed")
 
 
 def run_benchmark(
@@ -154,16 +174,18 @@ def run_benchmark(
         models_dir=opts.models_dir,
         items=opts.items,
         save_frames=opts.save_frames,
+        clear_shelf_target=opts.clear_shelf_target,
     )
     perceiver = cached_perceiver(setup)  # checks the models before any job starts
     out = opts.out_dir
     out.mkdir(parents=True, exist_ok=True)
     (out / "logs").mkdir(exist_ok=True)
-    meta = _bench_meta(opts, perceiver, argv)
-    masses = {item.name: item.mass_kg * 1000.0 for item in catalogue.items}
     orders = _item_orders(opts, catalogue, world_cfg)
+    meta = _bench_meta(opts, perceiver, argv, orders)
+    masses = {item.name: item.mass_kg * 1000.0 for item in catalogue.items}
     plan = list(orders)
-    done = finished_trials(_resumed(opts, out), orders)
+    clear = opts.clear_shelf_target is not None
+    done = finished_trials(_resumed(opts, out), orders, clear_shelf=clear)
     jobs = [
         Job(key=key, fn=run_trial, arg=TrialJob(setup, key[0], key[1], opts.seed))
         for key in plan
@@ -184,9 +206,20 @@ def run_benchmark(
     return data
 
 
-def _bench_meta(opts: BenchOptions, perceiver: Any, argv: list[str] | None) -> BenchMeta:
-    """The run's facts as they are known before the first trial."""
+def _bench_meta(
+    opts: BenchOptions,
+    perceiver: Any,
+    argv: list[str] | None,
+    orders: dict[tuple[int, int], list[str]],
+) -> BenchMeta:
+    """The run's facts as they are known before the first trial (with --clear-shelf the
+    target and every trial's shelf: what the per-level figures divide by)."""
+    from lightgrasp.bench.clear_summary import clear_shelf_meta
     from lightgrasp.bench.hardware import hardware_report
+
+    extra = {**model_facts(perceiver), "executor": opts.executor.describe()}
+    if opts.clear_shelf_target is not None:
+        extra["clear_shelf"] = clear_shelf_meta(opts.clear_shelf_target, orders)
 
     return BenchMeta(
         command=shlex.join(["lightgrasp", *(argv if argv is not None else sys.argv[1:])]),
@@ -197,7 +230,7 @@ def _bench_meta(opts: BenchOptions, perceiver: Any, argv: list[str] | None) -> B
         started=now_iso(),
         hardware=hardware_report(),
         power_watts=opts.power_watts,
-        extra={**model_facts(perceiver), "executor": opts.executor.describe()},
+        extra=extra,
     )
 
 

@@ -47,6 +47,9 @@ class TrialSetup:
     models_dir: Path | None = None
     items: tuple[str, ...] | None = None
     save_frames: str = "none"
+    # bench --clear-shelf: every attempt picks this positional target (leftmost ...)
+    # until the shelf looks empty (bench.clear_shelf); None: each item by name
+    clear_shelf_target: str | None = None
 
 
 @dataclass(frozen=True)
@@ -130,42 +133,72 @@ def make_record(
     motion: float,
     annotated: str | None,
 ) -> AttemptRecord:
+    """The record of a named item's attempt: delivered when the simulator says so."""
     delivered = bool(world.delivered(res.item))
     outcome, reason = res.outcome.value, res.reason
     if outcome == "delivered" and not delivered:
         outcome = "dropped" if world.dropped(res.item) else "misplaced"
         reason = "the task reported delivery but the item is not resting in the delivery zone"
+    judged = Judged(res.item, delivered, outcome, reason)
+    return attempt_record(level, trial, seed, res, judged, wall, motion, annotated)
+
+
+@dataclass(frozen=True)
+class Judged:
+    """What the simulator says an attempt did: the item, delivered or not, the outcome."""
+
+    item: str
+    delivered: bool
+    outcome: str
+    reason: str
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def attempt_record(
+    level: int,
+    trial: int,
+    seed: int,
+    res: AttemptResult,
+    judged: Judged,
+    wall: float,
+    motion: float,
+    annotated: str | None,
+) -> AttemptRecord:
+    outcome = "delivered" if judged.delivered else judged.outcome
     if not _is_outcome(outcome):
         raise InputError(f"attempt outcome {outcome!r} is not one of {', '.join(OUTCOMES)}")
-    grasp: dict[str, Any] = {}
-    if res.grasp is not None:
-        g = res.grasp
-        grasp = {
-            "command": [float(x) for x in g.command],
-            "object_width_m": float(g.object_width_m),
-            "opening_width_m": float(g.opening_width_m),
-            "roll_2d_deg": float(g.roll_2d_deg),
-            "roll_3d_deg": None if g.roll_3d_deg is None else float(g.roll_3d_deg),
-        }
     return AttemptRecord(
         level=level,
         trial=trial,
-        item=res.item,
+        item=judged.item,
         seed=seed,
-        success=delivered,
-        outcome=outcome if not delivered else "delivered",
-        failure_reason="" if delivered else reason,
+        success=judged.delivered,
+        outcome=outcome,
+        failure_reason="" if judged.delivered else judged.reason,
         exec_time_s=res.exec_time_s,
         perception_times_s=tuple(res.perception_times_s),
         motion_time_s=motion,
         wall_time_s=wall,
         strategy=res.grasp.strategy if res.grasp else "",
         posture=res.grasp.posture if res.grasp else "",
-        grasp=grasp,
+        grasp=_grasp_fields(res),
         camera_side=res.camera_side or "left",
         annotated_image=annotated,
-        extra={"states": res.states},
+        extra={"states": res.states, **judged.extra},
     )
+
+
+def _grasp_fields(res: AttemptResult) -> dict[str, Any]:
+    if res.grasp is None:
+        return {}
+    g = res.grasp
+    return {
+        "command": [float(x) for x in g.command],
+        "object_width_m": float(g.object_width_m),
+        "opening_width_m": float(g.opening_width_m),
+        "roll_2d_deg": float(g.roll_2d_deg),
+        "roll_3d_deg": None if g.roll_3d_deg is None else float(g.roll_3d_deg),
+    }
 
 
 def _save_annotation(out_dir: Path, level: int, item: str, res: AttemptResult) -> str | None:
@@ -188,27 +221,17 @@ def run_trial(job: TrialJob) -> TrialResult:
     seed = trial_seed(job.seed, level, trial)
     scene = make_scene(level, seed, s.catalogue, s.world_cfg, items=s.items)
     perceiver = cached_perceiver(s)
-    records: list[AttemptRecord] = []
     with tempfile.TemporaryDirectory(prefix="lightgrasp-trial-") as tmp:
         scratch = Path(tmp)
         sim = build_sim_task(
             s.robot_cfg, s.task_cfg, s.world_cfg, s.catalogue, scene, perceiver=perceiver
         )
         try:
-            world, task = sim.world, sim.task
-            for name in (p.name for p in scene.items):  # left to right
-                t0, s0 = time.perf_counter(), world.sim_time
-                res = task.run_item(name)
-                wall, motion = time.perf_counter() - t0, world.sim_time - s0
-                ann = _save_annotation(scratch, level, name, res) if trial == 1 else None
-                rec = make_record(level, trial, scene.seed, res, world, wall, motion, ann)
-                if s.save_frames == "all" or (s.save_frames == "failed" and not rec.success):
-                    save_attempt_frames(
-                        scratch / "frames" / f"level{level}_trial{trial}_{name}",
-                        res,
-                        {"outcome": rec.outcome, "reason": rec.failure_reason, "seed": scene.seed},
-                    )
-                records.append(rec)
+            ctx = _TrialContext(s, level, trial, scene.seed, sim.world, scratch)
+            if s.clear_shelf_target is not None:
+                records = _clear_shelf_trial(ctx, sim.task, len(scene.items))
+            else:
+                records = [ctx.attempt(sim.task, p.name) for p in scene.items]  # left to right
             events = tuple(sim.log.events)
         finally:
             sim.close()  # frees the renderers' GL contexts
@@ -218,3 +241,59 @@ def run_trial(job: TrialJob) -> TrialResult:
             if p.is_file()
         }
     return TrialResult(tuple(records), events, files)
+
+
+@dataclass(frozen=True)
+class _TrialContext:
+    """One trial's facts and its scratch folder: runs and records its attempts."""
+
+    setup: TrialSetup
+    level: int
+    trial: int
+    seed: int  # the scene seed
+    world: Any
+    scratch: Path
+
+    def attempt(self, task: Any, name: str) -> AttemptRecord:
+        """A named item's attempt, judged by the world."""
+        t0, s0 = time.perf_counter(), self.world.sim_time
+        res = task.run_item(name)
+        wall, motion = time.perf_counter() - t0, self.world.sim_time - s0
+        ann = self.annotation(name, res)
+        rec = make_record(self.level, self.trial, self.seed, res, self.world, wall, motion, ann)
+        self.frames(name, res, rec)
+        return rec
+
+    def annotation(self, name: str, res: AttemptResult) -> str | None:
+        return _save_annotation(self.scratch, self.level, name, res) if self.trial == 1 else None
+
+    def frames(self, name: str, res: AttemptResult, rec: AttemptRecord) -> None:
+        mode = self.setup.save_frames
+        if mode == "all" or (mode == "failed" and not rec.success):
+            save_attempt_frames(
+                self.scratch / "frames" / f"level{self.level}_trial{self.trial}_{name}",
+                res,
+                {"outcome": rec.outcome, "reason": rec.failure_reason, "seed": self.seed},
+            )
+
+
+def _clear_shelf_trial(ctx: _TrialContext, task: Any, n_items: int) -> list[AttemptRecord]:
+    """bench --clear-shelf: the positional target until the shelf looks empty."""
+    from lightgrasp.bench.clear_shelf import clear_shelf
+
+    clock = {"t": time.perf_counter(), "s": ctx.world.sim_time}
+
+    def record(res: AttemptResult, item: str, ok: bool, outcome: str, reason: str,
+               extra: dict[str, Any]) -> AttemptRecord:  # fmt: skip
+        wall, motion = time.perf_counter() - clock["t"], ctx.world.sim_time - clock["s"]
+        k = int(extra["attempt"])
+        ann = ctx.annotation(f"{k:02d}_{item}", res)
+        judged = Judged(item, ok, outcome, reason, extra)
+        rec = attempt_record(ctx.level, ctx.trial, ctx.seed, res, judged, wall, motion, ann)
+        ctx.frames(f"{k:02d}_{item}", res, rec)
+        clock["t"], clock["s"] = time.perf_counter(), ctx.world.sim_time
+        return rec
+
+    target = ctx.setup.clear_shelf_target
+    assert target is not None
+    return clear_shelf(task, ctx.world, target=target, n_items=n_items, record=record)

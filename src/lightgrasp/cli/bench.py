@@ -68,6 +68,20 @@ def _add_items_and_out_args(p: argparse.ArgumentParser) -> None:
         "--items", default=None, help="comma-separated subset of the level's items (default: all)"
     )
     p.add_argument(
+        "--target",
+        default=None,
+        metavar="leftmost|rightmost|nearest|NAME",
+        help="what each attempt picks: an item by NAME (as --items NAME), or by position "
+        "with --clear-shelf (left: world +y, the robot's left as it faces the shelf)",
+    )
+    p.add_argument(
+        "--clear-shelf",
+        action="store_true",
+        help="each trial picks the --target object (default leftmost) again and again "
+        "until no object is seen or after (items + 2) attempts; the simulator says which "
+        "item each attempt moved; figures: delivered items / items on the shelf",
+    )
+    p.add_argument(
         "--out",
         type=Path,
         default=Path("runs/bench"),
@@ -141,6 +155,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--power-watts must be > 0, got {args.power_watts}")
     robot_cfg, task_cfg, world_cfg, catalogue = _load_configs(args)
     items = _item_subset(args, catalogue, levels)
+    clear_target = _clear_shelf_target(args)
+    if args.target is not None and clear_target is None:
+        items = _named_target(args, catalogue, levels)
     executor = executor_from_args(args)
     if args.faults is not None:
         if executor.ray or executor.workers != 1:
@@ -148,6 +165,8 @@ def run(args: argparse.Namespace) -> int:
         return _run_faults(args, levels, robot_cfg, task_cfg, world_cfg, catalogue)
     if args.perception is None:
         args.perception = "model"
+    if args.perception == "model":
+        _check_pipeline_for_target(args, clear_target)
     if args.perception == "model":  # check the model files before building anything
         _require_models(args, task_cfg)
     from lightgrasp.bench.runner import BenchOptions, run_benchmark
@@ -166,6 +185,7 @@ def run(args: argparse.Namespace) -> int:
         models_dir=args.models,
         save_frames=args.save_frames,
         executor=executor,
+        clear_shelf_target=clear_target,
     )
     data = run_benchmark(
         opts, robot_cfg=robot_cfg, task_cfg=task_cfg, world_cfg=world_cfg, catalogue=catalogue
@@ -214,6 +234,69 @@ def _item_subset(
     return items
 
 
+def _clear_shelf_target(args: argparse.Namespace) -> str | None:
+    """--clear-shelf: its positional target (default leftmost); else None. A named
+    --target with --clear-shelf, or a positional one without it, is an InputError."""
+    from lightgrasp.task.targets import TARGET_RULES, target_rule
+
+    rules = ", ".join(TARGET_RULES)
+    if not args.clear_shelf:
+        if args.target is not None and target_rule(args.target) is not None:
+            raise InputError(
+                f"--target {args.target} picks by position: add --clear-shelf (bench clears "
+                "the shelf that way), or name an item"
+            )
+        return None
+    target = args.target or "leftmost"
+    if target_rule(target) is None:
+        raise InputError(
+            f"--clear-shelf picks by position: --target must be one of {rules}, "
+            f"not the item name {target!r}"
+        )
+    if args.items:
+        raise InputError("--clear-shelf clears the whole shelf: drop --items")
+    if args.faults is not None:
+        raise InputError("--clear-shelf does not combine with --faults")
+    return target
+
+
+def _named_target(
+    args: argparse.Namespace, catalogue: Any, levels: tuple[int, ...]
+) -> tuple[str, ...]:
+    """--target NAME: the item, as --items NAME (one level)."""
+    from lightgrasp.task.targets import TARGET_RULES
+
+    if args.items:
+        raise InputError("give either --target NAME or --items, not both")
+    if args.target not in catalogue.names():
+        raise InputError(
+            f"unknown target {args.target!r}: expected {', '.join(TARGET_RULES)} (with "
+            "--clear-shelf) or an item of the catalogue"
+        )
+    if len(levels) != 1:
+        raise InputError("--target NAME needs exactly one --level")
+    return (args.target,)
+
+
+def _check_pipeline_for_target(args: argparse.Namespace, clear_target: str | None) -> None:
+    """Positional targets: the object pipeline by default, any promptable one allowed;
+    a named target cannot use the object pipeline (it knows no names)."""
+    from lightgrasp.pipelines import OBJECTS_PIPELINE, check_pipeline
+
+    if clear_target is not None:
+        args.pipeline = args.pipeline or OBJECTS_PIPELINE
+        if not check_pipeline(args.pipeline).promptable:
+            raise InputError(
+                f"--clear-shelf: the {args.pipeline} pipeline cannot segment each object "
+                f"(not promptable); use {OBJECTS_PIPELINE}"
+            )
+    elif args.pipeline == OBJECTS_PIPELINE:
+        raise InputError(
+            f"the {OBJECTS_PIPELINE} pipeline has one class, 'object': use it with "
+            "--clear-shelf (picking by position), not for named items"
+        )
+
+
 def _require_models(args: argparse.Namespace, task_cfg: Any) -> None:
     """The pipeline's model files are installed, or a clear ModelNotInstalledError."""
     from lightgrasp.errors import ModelNotInstalledError
@@ -257,7 +340,15 @@ def _write_families(out: Path, levels: tuple[int, ...], *, show: bool) -> None:
     from lightgrasp.bench.families import families_markdown, write_families
     from lightgrasp.bench.report import load_results
 
-    records, _meta = load_results(out / "results.json")
+    records, meta = load_results(out / "results.json")
+    clear = meta.extra.get("clear_shelf")
+    if clear is not None:  # delivered items / items on the shelf, per family
+        from lightgrasp.bench.clear_summary import write_clear_shelf
+
+        text = write_clear_shelf(out, records, clear)
+        if show:
+            print(text, end="")
+        return
     summary = write_families(out, records, levels)
     if show:
         print(families_markdown(summary, levels).split("\n", 2)[2], end="")
