@@ -11,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from lightgrasp.errors import InputError
 from lightgrasp.task.outcomes import Outcome
 from lightgrasp.task.pick import AttemptResult
 from lightgrasp.task.real import (
@@ -24,6 +25,9 @@ from lightgrasp.task.real import (
     result_summary,
     run_item,
 )
+from lightgrasp.task.targets import TARGET_RULES, target_rule
+
+TARGET_NOTE = "left = world +y, the robot's left as it faces the shelf"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,7 +42,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         p.add_argument("--config", type=Path, default=None, help="hardware YAML "
                        "(default: configs/robot-real.yaml)")  # fmt: skip
         if name == "pick":
-            p.add_argument("--item", required=True, help="item name (configs/items.yaml)")
+            what_ = p.add_mutually_exclusive_group(required=True)
+            what_.add_argument("--item", help="item name (configs/items.yaml)")
+            what_.add_argument(
+                "--target",
+                metavar="leftmost|rightmost|nearest|NAME",
+                help="pick by position: the leftmost / rightmost object on the grasp "
+                "board (left: as the robot faces the shelf), or the nearest one; a NAME "
+                "is --item NAME",
+            )
         else:
             p.add_argument(
                 "--order", type=Path, required=True, help="YAML / JSON list of items, or one a line"
@@ -62,7 +74,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from lightgrasp.task import write_jsonl
 
-    items = [args.item] if args.command == "pick" else read_order(args.order)
+    items = _pick_items(args)
+    rule = target_rule(items[0]) if args.command == "pick" else None
     stream = sys.stderr if args.json else sys.stdout
     session = build_run(
         args.config,
@@ -70,9 +83,12 @@ def run(args: argparse.Namespace) -> int:
         replay=args.replay,
         stream=stream,
         perception=args.perception,
+        objects=rule is not None,
     )
-    for item in items:
-        session.catalogue.get(item)  # unknown names -> InputError before anything moves
+    _check_names(args, items, session.catalogue)
+    if rule is not None:
+        print(f"plan: target: the {rule} object on the grasp board ({TARGET_NOTE})",
+              file=stream, flush=True)  # fmt: skip
     results: list[AttemptResult] = []
     try:
         if not args.dry_run:
@@ -104,3 +120,31 @@ def run(args: argparse.Namespace) -> int:
         print(f"{'dry run: ' if args.dry_run else ''}{n} commands; " + "; ".join(
             f"{s['item']}: {s['outcome']}" for s in summaries))  # fmt: skip
     return 0 if results and all(r.outcome is Outcome.DELIVERED for r in results) else 1
+
+
+def _pick_items(args: argparse.Namespace) -> list[str]:
+    """``pick``: the item (``--item``, or ``--target NAME``) or the positional target;
+    ``pack``: the order file's items (names only)."""
+    if args.command != "pick":
+        items = read_order(args.order)
+        bad = [i for i in items if target_rule(i) is not None]
+        if bad:
+            raise InputError(f"an order names items, not positions: {', '.join(bad)}")
+        return items
+    target = args.item if args.item is not None else args.target
+    if args.item is not None and target_rule(target) is not None:
+        raise InputError(f"--item {target}: a position is --target {target}")
+    return [target]
+
+
+def _check_names(args: argparse.Namespace, items: list[str], catalogue: object) -> None:
+    """Unknown names -> InputError before anything moves (``--target``: say the choices)."""
+    for item in items:
+        if target_rule(item) is not None:
+            continue
+        if getattr(args, "target", None) is not None and item not in catalogue.names():  # type: ignore[attr-defined]
+            raise InputError(
+                f"unknown target {item!r}: expected {', '.join(TARGET_RULES)} or an item "
+                "of the catalogue"
+            )
+        catalogue.get(item)  # type: ignore[attr-defined]

@@ -39,7 +39,7 @@ from lightgrasp.errors import (
 from lightgrasp.hardware.protocols import Frame, HardwareError
 from lightgrasp.task import EventLog, ItemNotFoundError, ItemObservation
 from lightgrasp.task.outcomes import Outcome
-from lightgrasp.task.perceivers import box_of
+from lightgrasp.task.perceivers import box_of, objects_from_labels
 from lightgrasp.task.pick import AttemptResult
 
 
@@ -75,6 +75,18 @@ class MaskFilePerceiver:
         if n < self.min_pixels:
             raise ItemNotFoundError(f"{item} not in {rec.stem} ({n} px < {self.min_pixels})")
         return ItemObservation(item, mask, (labels > 0) & ~mask, 1.0, box_of(mask))
+
+    def observe_all(
+        self, frame: Frame, *, min_confidence: float | None = None, far: bool = False
+    ) -> tuple[ItemObservation, ...]:
+        """Every labelled object of the replay frame, as "object" (picking by position)."""
+        from lightgrasp.hardware.replay import read_labels
+
+        rec = self.camera.record_for(frame)
+        labels = read_labels(rec)
+        if labels is None:
+            raise PerceptionError(f"replay frame {rec.stem} ships no labels for mask_files")
+        return objects_from_labels(labels, self.min_pixels)
 
 
 class EchoLog(EventLog):
@@ -233,28 +245,35 @@ def confirm(prompt: str, *, stdin: Any = None, stream: Any = None) -> bool:
     return line.strip().lower() == "yes"
 
 
-def _model_perceiver(hw: Any, task_cfg: Any) -> Any:
-    """The ONNX detector + segmenter (ModelNotInstalledError when the files are missing)."""
+def _model_perceiver(hw: Any, task_cfg: Any, objects: bool = False) -> Any:
+    """The ONNX detector + segmenter (ModelNotInstalledError when the files are missing);
+    ``objects``: picking by position, the object pipeline unless the YAML names one."""
+    from lightgrasp.pipelines import OBJECTS_PIPELINE
     from lightgrasp.task.model_perceiver import ModelPerceiver
 
     kw: dict[str, Any] = {"models_dir": hw.perception.model_dir or None}
     if hw.perception.pipeline:
         kw["pipeline"] = hw.perception.pipeline
+    elif objects:
+        kw["pipeline"] = OBJECTS_PIPELINE
     return ModelPerceiver.from_task_config(task_cfg, **kw)
 
 
-def make_perceiver(hw: Any, task_cfg: Any, camera: Any, kind: str | None = None) -> Any:
+def make_perceiver(
+    hw: Any, task_cfg: Any, camera: Any, kind: str | None = None, *, objects: bool = False
+) -> Any:
     """``model``: the ONNX models; ``mask_files``: a replay frame's labels; ``auto``: the
-    models when their files exist, else the labels of a replay camera."""
+    models when their files exist, else the labels of a replay camera. ``objects``: the
+    run picks by position (``--target leftmost``: the object pipeline by default)."""
     from lightgrasp.hardware.replay import ReplayCamera
 
     kind = kind or hw.perception.kind
     is_replay = isinstance(camera, ReplayCamera)
     if kind == "model":
-        return _model_perceiver(hw, task_cfg)
+        return _model_perceiver(hw, task_cfg, objects)
     if kind == "auto":
         try:
-            return _model_perceiver(hw, task_cfg)
+            return _model_perceiver(hw, task_cfg, objects)
         except (ModelNotInstalledError, ImportError) as exc:
             if not is_replay:
                 raise ModelNotInstalledError(
@@ -274,11 +293,13 @@ def build_run(
     stream: Any = None,
     perception: str | None = None,
     camera: Any = None,
+    objects: bool = False,
 ) -> RealRun:
     """Load the configs, build the devices (real or dry run) and the task on top.
 
     ``camera`` replaces the configured camera of a real run (the real-path fault
-    campaign runs the real drivers against device doubles over recorded frames)."""
+    campaign runs the real drivers against device doubles over recorded frames);
+    ``objects``: the run picks by position (``pick --target leftmost``)."""
     from lightgrasp.config.hardware import load_hardware_config
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.config.robot import load_robot_config
@@ -307,7 +328,7 @@ def build_run(
         robot_cfg=robot_cfg,
         task_cfg=task_cfg,
         site=site,
-        perceiver=make_perceiver(hw, task_cfg, devices.camera, perception),
+        perceiver=make_perceiver(hw, task_cfg, devices.camera, perception, objects=objects),
         log=log,
         item_masses_kg=catalogue.masses_kg(),
         obstacles=site_obstacles(world_cfg),
