@@ -33,7 +33,12 @@ RGB = np.random.default_rng(0).integers(0, 255, (376, 672, 3), dtype=np.uint8)
 @pytest.fixture(scope="module")
 def models_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("models")
-    for role, src in (("detector", DET), ("segmenter", SEG), ("one-stage", SEG16)):
+    for role, src in (
+        ("detector", DET),
+        ("object-detector", DET),  # the class-agnostic pipeline's stand-in
+        ("segmenter", SEG),
+        ("one-stage", SEG16),
+    ):
         shutil.copy(src, d / MODEL_FILES[role])
     return d
 
@@ -116,7 +121,8 @@ def test_pipelines_run_with_random_weights(models_dir: Path, pipeline: str) -> N
         PipelineConfig(pipeline=pipeline, models_dir=models_dir, threads=1)
     )
     depth = np.full(RGB.shape[:2], 0.8, np.float32)
-    res = pipe.run(RGB, "water_bottle", depth=depth)
+    item = "water_bottle" if "water_bottle" in pipe.class_names else pipe.class_names[0]
+    res = pipe.run(RGB, item, depth=depth)
     assert res.timings_s["total"] > 0 and "detector" in res.timings_s
     if res.target is None:
         assert res.mask is None and res.method == "none"
@@ -124,7 +130,7 @@ def test_pipelines_run_with_random_weights(models_dir: Path, pipeline: str) -> N
     with pytest.raises(InputError, match="not one of the model's classes"):
         pipe.run(RGB, "banana")
     with pytest.raises(InputError, match="depth shape"):
-        pipe.run(RGB, "water_bottle", depth=np.zeros((10, 10)))
+        pipe.run(RGB, item, depth=np.zeros((10, 10)))
 
 
 @pytest.mark.parametrize("pipeline", ["two-stage-crop", "two-stage-full", "detector+fallback"])

@@ -125,6 +125,7 @@ def models_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("models")
     for role, stem in (
         ("detector", "tiny_detector_dynamic"),
+        ("object-detector", "tiny_detector_dynamic"),  # class-agnostic stand-in
         ("crop-segmenter", "tiny_segmenter"),
         ("one-stage", "tiny_segmenter_items"),
     ):

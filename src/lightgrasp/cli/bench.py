@@ -309,6 +309,15 @@ def _require_models(args: argparse.Namespace, task_cfg: Any) -> None:
             precision=task_cfg.perception.precision,
         )
     except ModelNotInstalledError as exc:
+        from lightgrasp.pipelines import MODEL_FILES, OBJECTS_PIPELINE
+
+        if args.pipeline == OBJECTS_PIPELINE:
+            raise ModelNotInstalledError(
+                f"--clear-shelf --perception model needs the one-class object detector "
+                f"{MODEL_FILES['object-detector']} (and its INT8 file for --precision "
+                f"int8): {exc}; or use --pipeline two-stage-crop (the item detector, every "
+                "detection an object) or --perception oracle"
+            ) from None
         raise ModelNotInstalledError(
             f"--perception model: no perception model is installed: {exc}; "
             "or use --perception oracle"
