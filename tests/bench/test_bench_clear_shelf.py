@@ -66,9 +66,20 @@ class FakeTask:
     """Delivers the leftmost item left on the fake shelf per attempt (``fails``: the
     attempt numbers that fail without moving anything)."""
 
-    def __init__(self, world: FakeWorld, fails: tuple[int, ...] = (), halt_at: int = 0) -> None:
+    def __init__(
+        self,
+        world: FakeWorld,
+        fails: tuple[int, ...] = (),
+        halt_at: int = 0,
+        unreachable: tuple[str, ...] = (),
+    ) -> None:
         self.w, self.fails, self.halt_at, self.n = world, fails, halt_at, 0
+        self.unreachable = unreachable
         self.halted: Outcome | None = None
+        self.skip_targets: list[np.ndarray] = []
+
+    def _passed_over(self, name: str) -> bool:
+        return any(np.linalg.norm(self.w.pos[name] - p) < 0.05 for p in self.skip_targets)
 
     def run_item(self, target: str) -> AttemptResult:
         assert target == "leftmost"
@@ -78,12 +89,16 @@ class FakeTask:
         if self.n == self.halt_at:
             self.halted = Outcome.EMERGENCY_STOP
             return _result(Outcome.EMERGENCY_STOP)
-        left = [n for n in self.w.pos if n not in self.w.zone]
+        left = [n for n in self.w.pos if n not in self.w.zone and not self._passed_over(n)]
         if not left:
             return _result(Outcome.ITEM_ABSENT, ("detect_far", "recover"))
         if self.n in self.fails:
             return _result(Outcome.GRASP_FAILED)
         name = max(left, key=lambda n: self.w.pos[n][1])
+        if name in self.unreachable:
+            res = _result(Outcome.UNREACHABLE)
+            res.extra["target_world"] = self.w.pos[name].tolist()
+            return res
         self.w.pos[name] = np.array([-1.34, 0.3, 0.47])
         self.w.zone.add(name)
         return _result(Outcome.DELIVERED)
@@ -119,6 +134,22 @@ def test_a_trial_stops_at_a_halt_and_after_items_plus_two_attempts() -> None:
     recs = _run(FakeTask(w, fails=tuple(range(1, 10))), w)
     assert len(recs) == max_attempts(2) == 4
     assert recs[-1].extra["trial_end"] == "max_attempts"
+
+
+def test_an_unreachable_object_is_passed_over_for_the_rest_of_the_trial() -> None:
+    w = FakeWorld(["a", "b", "c"])
+    task = FakeTask(w, unreachable=("a",))
+    recs = _run(task, w)
+    assert [(r.item, r.outcome) for r in recs] == [
+        (NOTHING, "unreachable"), ("b", "delivered"), ("c", "delivered"),
+    ]  # fmt: skip
+    assert recs[-1].extra["trial_end"] == "only_unreachable_left"
+    assert len(task.skip_targets) == 1
+    # a slipped grasp is tried again (not passed over)
+    w = FakeWorld(["a"])
+    task = FakeTask(w, fails=(1,))
+    assert [r.outcome for r in _run(task, w)] == ["grasp_failed", "delivered"]
+    assert task.skip_targets == []
 
 
 def _rec(level: int, trial: int, item: str, ok: bool, **extra: object) -> AttemptRecord:

@@ -153,6 +153,20 @@ def test_objects_off_the_board_are_ignored() -> None:
         _detect(_capture({}), TargetContext("leftmost", BOARD, 0.0))
 
 
+def test_objects_passed_over_are_not_chosen_again() -> None:
+    cap = _capture(CANS)
+    first = _detect(cap, TargetContext("leftmost", BOARD, 0.0))
+    skip = (first.P_world + [0.01, 0.0, 0.0],)  # seen again from another viewpoint
+    det = _detect(cap, TargetContext("leftmost", BOARD, 0.0, skip_world=skip))
+    np.testing.assert_allclose(det.P_world[:2], CANS[2], atol=0.04)
+    every = tuple(
+        _detect(cap, TargetContext(r, BOARD, 0.0)).P_world for r in ("leftmost", "rightmost")
+    )
+    every += (det.P_world,)
+    with pytest.raises(ItemNotFoundError, match="but the 3 passed over"):
+        _detect(cap, TargetContext("leftmost", BOARD, 0.0, skip_world=every))
+
+
 def test_near_view_reidentifies_the_far_choice() -> None:
     far = _detect(_capture(CANS), TargetContext("leftmost", BOARD, 0.0))
     # the near view sees the objects a little apart (a new viewpoint): still the same can

@@ -1,6 +1,9 @@
 """Clear the shelf (``bench --clear-shelf``): one trial repeats "pick the leftmost object"
 (or another positional target) until the robot sees no object on the grasp board, it
-halts, or after (items + 2) attempts.
+halts, or after (items + 2) attempts. An object the planner finds no grasp for
+(``unreachable``, nothing moved) is passed over for the rest of the trial
+(``task.skip_targets``), so one unpickable product does not use up the attempts of the
+objects beside it.
 
 The task never learns what it picked; the **simulator** decides what happened: before
 each attempt every item's position is read from the world, afterwards the item that
@@ -9,7 +12,7 @@ least :data:`MOVED_M`) is the attempt's item, and the attempt is delivered when 
 item rests in the delivery zone (``world.delivered``, the named benchmark's judge). An
 attempt that moved nothing is recorded under :data:`NOTHING`. The look that finds the
 shelf empty ends the trial and is not an attempt; the last record's
-``extra["trial_end"]`` says why the trial ended.
+``extra["trial_end"]`` says why the trial ended (:data:`TRIAL_ENDS`).
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ NOTHING = "(nothing)"
 MOVED_M = 0.01
 #: Attempts per trial beyond the number of items on the shelf.
 EXTRA_ATTEMPTS = 2
-TRIAL_ENDS = ("shelf_empty", "halted", "max_attempts")
+TRIAL_ENDS = ("shelf_empty", "only_unreachable_left", "halted", "max_attempts")
 
 
 def max_attempts(n_items: int) -> int:
@@ -69,6 +72,15 @@ def judged(res: AttemptResult, world: Any, moved: list[str]) -> tuple[str, bool,
     return item, False, outcome, reason
 
 
+def _pass_over_if_unreachable(task: PickAndPlace, res: AttemptResult, moved: list[str]) -> None:
+    """An object the planner found no grasp for (unreachable, nothing moved) is passed
+    over for the rest of the trial: the next "leftmost" is the next object, not the
+    same one again (a grasp that slipped, or a lost view, is tried again)."""
+    where = res.extra.get("target_world")
+    if res.outcome is Outcome.UNREACHABLE and not moved and where is not None:
+        task.skip_targets.append(np.asarray(where, float))
+
+
 RecordFn = Callable[[AttemptResult, str, bool, str, str, dict[str, Any]], AttemptRecord]
 
 
@@ -90,8 +102,9 @@ def clear_shelf(
         res = task.run_item(target)
         moved = moved_items(world, before, delivered_before)
         if saw_nothing(res) and not moved:
-            end = "shelf_empty"
+            end = "only_unreachable_left" if task.skip_targets else "shelf_empty"
             break
+        _pass_over_if_unreachable(task, res, moved)
         item, ok, outcome, reason = judged(res, world, moved)
         extra = {"attempt": k, "target": target, "task_outcome": res.outcome.value,
                  "moved": moved}  # fmt: skip

@@ -90,6 +90,10 @@ class PickAndPlace:
             arm=arm, base=base, robot_cfg=robot_cfg, model=arm_model, log=log, halt=self.halt_switch
         )
         self._camera_box = wrist_camera_box(robot_cfg)
+        # positional targets: world centres of objects to pass over (e.g. ones found
+        # unreachable earlier in a clear-the-shelf trial), matched within the
+        # re-identification tolerance
+        self.skip_targets: list[np.ndarray] = []
 
     # ------------------------------------------------------------------ public
     @property
@@ -221,6 +225,8 @@ class PickAndPlace:
             return far
         at.far = far
         at.result.perception_times_s.append(far.time_s)
+        if target_rule(at.item) is not None:
+            at.result.extra["target_world"] = [float(v) for v in far.P_world]
         return State.ALIGN_BASE
 
     def _align_base(self, at: Attempt) -> Step:
@@ -428,7 +434,9 @@ class PickAndPlace:
             estimate = None if coarse else need(at.far, "far detection").P_world
             return detect_target(
                 cap,
-                TargetContext(rule, board, self.site.shelf_yaw, estimate),
+                TargetContext(
+                    rule, board, self.site.shelf_yaw, estimate, skip_world=tuple(self.skip_targets)
+                ),  # fmt: skip
                 perceiver=self.perceiver,
                 task_cfg=self.cfg,
                 robot_cfg=self.robot,

@@ -36,6 +36,7 @@ class TargetContext:
     board: BoardRegion
     shelf_yaw: float
     estimate_world: np.ndarray | None = None  # None: the far view (choose)
+    skip_world: tuple[np.ndarray, ...] = ()  # far view: pass over objects near these
 
 
 def detect_target(
@@ -60,10 +61,11 @@ def detect_target(
                      arm2world=arm2world, log=log)  # fmt: skip
     P = np.array([d.P_world for d in found]).reshape(-1, 3)
     if far:
-        on_board = np.flatnonzero(ctx.board.contains(P)) if len(P) else np.zeros(0, int)
+        on_board = _candidates(P, ctx, task_cfg.alignment.max_alignment_error_m)
         if len(on_board) == 0:
             raise ItemNotFoundError(
-                f"no object on the grasp board ({len(found)} located, none on the board)"
+                f"no object on the grasp board ({len(found)} located, none on the board"
+                + (f" but the {len(ctx.skip_world)} passed over)" if ctx.skip_world else ")")
             )
         k = int(on_board[choose_target(P[on_board], ctx.rule, shelf_yaw=ctx.shelf_yaw,
                                        robot_xy=arm2world[:2, 3])])  # fmt: skip
@@ -90,6 +92,16 @@ def detect_target(
         time_s=det.time_s,
     )
     return det
+
+
+def _candidates(P: np.ndarray, ctx: TargetContext, tol: float) -> np.ndarray:
+    """Indices of the centres on the board and not within ``tol`` of a skipped one."""
+    if len(P) == 0:
+        return np.zeros(0, int)
+    ok = ctx.board.contains(P)
+    for S in ctx.skip_world:
+        ok &= np.linalg.norm(P - np.asarray(S, float), axis=1) > tol
+    return np.flatnonzero(ok)
 
 
 def _reidentified(P: np.ndarray, ctx: TargetContext, task_cfg: TaskConfig) -> int:
