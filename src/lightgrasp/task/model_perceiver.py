@@ -99,8 +99,8 @@ class ModelPerceiver:
         for k in range(len(dets)):
             res = self.pipeline.segment(frame.rgb, dets.xyxy[k], depth=frame.depth)
             if res.mask is None:
-                x1, y1, x2, y2 = (int(round(float(v))) for v in dets.xyxy[k])
-                rejected[max(y1, 0) : max(y2, 0), max(x1, 0) : max(x2, 0)] = True
+                c1, r1, c2, r2 = (max(int(round(float(v))), 0) for v in dets.xyxy[k])
+                rejected[r1:r2, c1:c2] = True
                 continue
             masks.append((k, res.mask, res.obstacles))
         seen = rejected.copy()

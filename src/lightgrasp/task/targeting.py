@@ -68,7 +68,7 @@ def detect_target(
                 + (f" but the {len(ctx.skip_world)} passed over)" if ctx.skip_world else ")")
             )
         k = int(on_board[choose_target(P[on_board], ctx.rule, shelf_yaw=ctx.shelf_yaw,
-                                       robot_xy=arm2world[:2, 3])])  # fmt: skip
+                                       robot_xy=arm2world[:2, 3].tolist())])  # fmt: skip
     else:
         k = _reidentified(P, ctx, task_cfg)
     det = found[k]
