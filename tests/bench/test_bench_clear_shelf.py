@@ -77,6 +77,7 @@ class FakeTask:
         self.unreachable = unreachable
         self.halted: Outcome | None = None
         self.skip_targets: list[np.ndarray] = []
+        self.absent_near = False  # the unreachable ones are not found in the near view
 
     def _passed_over(self, name: str) -> bool:
         return any(np.linalg.norm(self.w.pos[name] - p) < 0.05 for p in self.skip_targets)
@@ -96,7 +97,7 @@ class FakeTask:
             return _result(Outcome.GRASP_FAILED)
         name = max(left, key=lambda n: self.w.pos[n][1])
         if name in self.unreachable:
-            res = _result(Outcome.UNREACHABLE)
+            res = _result(Outcome.ITEM_ABSENT if self.absent_near else Outcome.UNREACHABLE)
             res.extra["target_world"] = self.w.pos[name].tolist()
             return res
         self.w.pos[name] = np.array([-1.34, 0.3, 0.47])
@@ -143,8 +144,13 @@ def test_an_unreachable_object_is_passed_over_for_the_rest_of_the_trial() -> Non
     assert [(r.item, r.outcome) for r in recs] == [
         (NOTHING, "unreachable"), ("b", "delivered"), ("c", "delivered"),
     ]  # fmt: skip
-    assert recs[-1].extra["trial_end"] == "only_unreachable_left"
+    assert recs[-1].extra["trial_end"] == "only_passed_over_left"
     assert len(task.skip_targets) == 1
+    # not found again in the near view: passed over as well
+    w = FakeWorld(["a", "b"])
+    task = FakeTask(w, unreachable=("a",))
+    task.absent_near = True
+    assert [r.outcome for r in _run(task, w)] == ["item_absent", "delivered"]
     # a slipped grasp is tried again (not passed over)
     w = FakeWorld(["a"])
     task = FakeTask(w, fails=(1,))

@@ -1,7 +1,8 @@
 """Clear the shelf (``bench --clear-shelf``): one trial repeats "pick the leftmost object"
 (or another positional target) until the robot sees no object on the grasp board, it
-halts, or after (items + 2) attempts. An object the planner finds no grasp for
-(``unreachable``, nothing moved) is passed over for the rest of the trial
+halts, or after (items + 2) attempts. An object the far view chose but the attempt
+could do nothing with (``unreachable``: no feasible grasp; ``item_absent``: not found
+again in the near view; nothing moved) is passed over for the rest of the trial
 (``task.skip_targets``), so one unpickable product does not use up the attempts of the
 objects beside it.
 
@@ -33,7 +34,7 @@ NOTHING = "(nothing)"
 MOVED_M = 0.01
 #: Attempts per trial beyond the number of items on the shelf.
 EXTRA_ATTEMPTS = 2
-TRIAL_ENDS = ("shelf_empty", "only_unreachable_left", "halted", "max_attempts")
+TRIAL_ENDS = ("shelf_empty", "only_passed_over_left", "halted", "max_attempts")
 
 
 def max_attempts(n_items: int) -> int:
@@ -72,12 +73,14 @@ def judged(res: AttemptResult, world: Any, moved: list[str]) -> tuple[str, bool,
     return item, False, outcome, reason
 
 
-def _pass_over_if_unreachable(task: PickAndPlace, res: AttemptResult, moved: list[str]) -> None:
-    """An object the planner found no grasp for (unreachable, nothing moved) is passed
-    over for the rest of the trial: the next "leftmost" is the next object, not the
-    same one again (a grasp that slipped, or a lost view, is tried again)."""
-    where = res.extra.get("target_world")
-    if res.outcome is Outcome.UNREACHABLE and not moved and where is not None:
+def _pass_over_if_stuck(task: PickAndPlace, res: AttemptResult, moved: list[str]) -> None:
+    """An object the far view chose but the attempt could do nothing with (no feasible
+    grasp: ``unreachable``; not found again in the near view: ``item_absent``; nothing
+    moved) is passed over for the rest of the trial: the next "leftmost" is the next
+    object, not the same one again. A grasp that slipped is tried again."""
+    where = res.extra.get("target_world")  # set once the far view chose an object
+    stuck = res.outcome in (Outcome.UNREACHABLE, Outcome.ITEM_ABSENT)
+    if stuck and not moved and where is not None:
         task.skip_targets.append(np.asarray(where, float))
 
 
@@ -102,9 +105,9 @@ def clear_shelf(
         res = task.run_item(target)
         moved = moved_items(world, before, delivered_before)
         if saw_nothing(res) and not moved:
-            end = "only_unreachable_left" if task.skip_targets else "shelf_empty"
+            end = "only_passed_over_left" if task.skip_targets else "shelf_empty"
             break
-        _pass_over_if_unreachable(task, res, moved)
+        _pass_over_if_stuck(task, res, moved)
         item, ok, outcome, reason = judged(res, world, moved)
         extra = {"attempt": k, "target": target, "task_outcome": res.outcome.value,
                  "moved": moved}  # fmt: skip
