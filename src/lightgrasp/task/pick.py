@@ -46,6 +46,8 @@ from lightgrasp.task.outcomes import (
 from lightgrasp.task.perceivers import Perceiver
 from lightgrasp.task.poses import midway, wrist_camera_box, wrist_turn_to
 from lightgrasp.task.site import Site
+from lightgrasp.task.targeting import TargetContext, detect_target
+from lightgrasp.task.targets import target_rule
 
 Step = State | Ended
 
@@ -88,6 +90,10 @@ class PickAndPlace:
             arm=arm, base=base, robot_cfg=robot_cfg, model=arm_model, log=log, halt=self.halt_switch
         )
         self._camera_box = wrist_camera_box(robot_cfg)
+        # positional targets: world centres of objects to pass over (e.g. ones found
+        # unreachable earlier in a clear-the-shelf trial), matched within the
+        # re-identification tolerance
+        self.skip_targets: list[np.ndarray] = []
 
     # ------------------------------------------------------------------ public
     @property
@@ -219,6 +225,8 @@ class PickAndPlace:
             return far
         at.far = far
         at.result.perception_times_s.append(far.time_s)
+        if target_rule(at.item) is not None:
+            at.result.extra["target_world"] = [float(v) for v in far.P_world]
         return State.ALIGN_BASE
 
     def _align_base(self, at: Attempt) -> Step:
@@ -411,22 +419,41 @@ class PickAndPlace:
             self.log.add("recover_failed", reason=str(exc))
 
     # ------------------------------------------------------------------ sensing
-    def _detect(
-        self, result: AttemptResult, item: str, *, coarse: bool, prior: Detection | None = None
-    ) -> Detection:
+    def _detect(self, at: Attempt, *, coarse: bool) -> Detection:
+        """The named item's detection, or a positional target's (``leftmost`` ...:
+        :mod:`lightgrasp.task.targeting`; the near view re-identifies the far choice).
+        A named item's near view detects where the far view saw it (``prior``)."""
+        result = at.result
         cap = sensing.capture(self.camera, self.arm, self.cfg.perception.camera_side, self.log)
         result.camera_side = cap.side
         result.last_frame, result.last_cam2base = cap.frame, cap.cam2base
+        rule = target_rule(at.item)
+        if rule is not None:
+            board = self.site.board
+            if board is None:
+                raise InputError(f"target {rule!r} needs the site's grasp board region")
+            estimate = None if coarse else need(at.far, "far detection").P_world
+            return detect_target(
+                cap,
+                TargetContext(
+                    rule, board, self.site.shelf_yaw, estimate, skip_world=tuple(self.skip_targets)
+                ),  # fmt: skip
+                perceiver=self.perceiver,
+                task_cfg=self.cfg,
+                robot_cfg=self.robot,
+                arm2world=self.arm2world(),
+                log=self.log,
+            )
         return sensing.detect(
             cap,
-            item,
+            at.item,
             perceiver=self.perceiver,
             task_cfg=self.cfg,
             robot_cfg=self.robot,
             arm2world=self.arm2world(),
             log=self.log,
             coarse=coarse,
-            prior=prior,
+            prior=None if coarse else at.far,
         )
 
     def _detect_with_retries(self, at: Attempt, *, near: bool) -> Detection | Ended:
@@ -435,8 +462,7 @@ class PickAndPlace:
         last = ""
         for k in range(attempts):
             try:
-                prior = at.far if near else None  # the near view detects where far saw it
-                return self._detect(at.result, at.item, coarse=not near, prior=prior)
+                return self._detect(at, coarse=not near)
             except PerceptionError as exc:
                 last = str(exc)
                 self.log.add("fallback", what="detection", attempt=k + 1, reason=last)
