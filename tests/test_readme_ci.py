@@ -7,7 +7,9 @@ import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-TEST_COMMAND = 'pip install -e ".[sim,dev,robot,ros,console,cluster,quantize,mesh]" && python -m pytest'
+TEST_COMMAND = (
+    'pip install -e ".[sim,dev,robot,ros,console,cluster,quantize,mesh]" && python -m pytest'
+)
 
 
 def quick_start_commands() -> list[str]:
