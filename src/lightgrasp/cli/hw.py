@@ -22,7 +22,7 @@ DEVICES = ("arm", "gripper", "base", "camera")
 def register(sub: argparse._SubParsersAction) -> None:
     hw = sub.add_parser(
         "hw",
-        help="real hardware: check which configured devices answer",
+        help="real hardware: check the devices, record camera frames",
         description="Real-hardware utilities (see docs/hardware.md).",
     )
     hsub = hw.add_subparsers(dest="hw_command", metavar="SUBCOMMAND")
@@ -64,6 +64,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     faults.add_argument("--latency-runs", type=int, default=0,
                         help="also measure STOP -> stopJ/stopL over this many runs")  # fmt: skip
     faults.set_defaults(func=run_faults)
+    from lightgrasp.cli.record import register_record
+
+    register_record(hsub)
     hw.set_defaults(func=lambda args: _no_subcommand(hw))
 
 

@@ -10,8 +10,11 @@ stems) with these files:
   instance map: pixel value k is the item ``names[k]``, 0 background; read by
   :class:`~lightgrasp.hardware.perceivers.MaskFilePerceiver`), ``"q"`` (the arm joints at
   capture, rad) and ``"base_pose"`` (``{x, y, yaw}`` in the world) so that a dry run
-  can start where the recording started, and ``"item"`` (the item the task was picking
-  when the frame was captured);
+  can start where the recording started, ``"item"`` (the item the task was picking
+  when the frame was captured), ``"cam2base"`` / ``"flange2base"`` (4x4 rows: the
+  camera and the flange in the arm base frame, ``cam2base = flange2base @ cam2flange``
+  from the arm's forward kinematics of ``q`` at capture; written by ``lightgrasp hw
+  record``) and ``"extra"`` (a dict of recorder facts, e.g. ``arm_moved_rad``);
 - ``S_rgb.png`` (8-bit colour), ``S_depth.npy`` (float32 (H, W) planar depth in
   metres, NaN invalid).
 
@@ -55,6 +58,17 @@ class ReplayRecord:
     q: tuple[float, ...] | None = None
     base_pose: BasePose | None = None
     item: str | None = None
+    cam2base: np.ndarray | None = None
+
+
+def _matrix_or_none(value: Any, what: str) -> np.ndarray | None:
+    """A 4x4 matrix from JSON rows (None stays None; a wrong shape is a ValueError)."""
+    if value is None:
+        return None
+    m = np.asarray(value, dtype=float)
+    if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+        raise ValueError(f"{what} must be 4x4 finite rows, got shape {m.shape}")
+    return m
 
 
 def _record(path: Path) -> ReplayRecord:
@@ -100,6 +114,7 @@ def _record(path: Path) -> ReplayRecord:
             q=None if q is None else tuple(float(v) for v in q),
             base_pose=base_pose,
             item=None if item is None else str(item),
+            cam2base=_matrix_or_none(meta.get("cam2base"), "cam2base"),
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise bad(f"missing or bad field: {exc!r}") from None
@@ -218,9 +233,13 @@ def save_replay_frame(
     base_pose: BasePose | None = None,
     item: str | None = None,
     note: str = "",
+    flange2base: np.ndarray | None = None,
+    extra: dict[str, Any] | None = None,
 ) -> Path:
     """Write ``frame`` as replay files ``stem.json``, ``stem_rgb.png``, ``stem_depth.npy``
-    (and ``stem_labels.png`` with ``labels``); returns the JSON path."""
+    (and ``stem_labels.png`` with ``labels``); returns the JSON path. With
+    ``flange2base`` (the arm's FK at capture) the JSON also carries ``flange2base`` and
+    ``cam2base = flange2base @ frame.cam2flange``."""
     if not stem or "/" in stem or stem.startswith("."):
         raise InputError(f"replay stem must be a plain file name, got {stem!r}")
     out = Path(folder)
@@ -238,7 +257,27 @@ def save_replay_frame(
         meta["item"] = item
     if note:
         meta["note"] = note
+    if flange2base is not None:
+        meta.update(_pose_meta(np.asarray(flange2base, float), frame.cam2flange))
+    if extra:
+        meta["extra"] = dict(extra)
     return atomic_write_text(out / f"{stem}.json", json.dumps(meta, indent=1) + "\n")
+
+
+def _rows(m: np.ndarray) -> list[list[float]]:
+    return [[round(float(v), 12) for v in row] for row in m]
+
+
+def _pose_meta(flange2base: np.ndarray, cam2flange: np.ndarray) -> dict[str, Any]:
+    """``flange2base`` and ``cam2base`` rows (and the camera's UR pose in the base)."""
+    if flange2base.shape != (4, 4) or not np.all(np.isfinite(flange2base)):
+        raise InputError(f"flange2base must be a finite 4x4 matrix, got {flange2base.shape}")
+    cam2base = flange2base @ cam2flange
+    return {
+        "flange2base": _rows(flange2base),
+        "cam2base": _rows(cam2base),
+        "cam2base_pose": [round(float(v), 9) for v in matrix_to_pose(cam2base)],
+    }
 
 
 def _write_frame_images(out: Path, stem: str, frame: Frame) -> None:
