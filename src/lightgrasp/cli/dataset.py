@@ -5,6 +5,7 @@
                        [--config YAML]
     lightgrasp dataset merge DIR SRC [SRC ...]
     lightgrasp dataset crops DIR [--per-frame 2] [--size 256x256]
+    lightgrasp dataset prelabel | export | import ...   (real frames: cli/realdata.py)
 
 Writes the Ultralytics YOLO layout described in docs/dataset.md (shared images, the
 ``det``, ``seg`` and ``seg-items`` label sets with their ``data.yaml``, instance maps,
@@ -65,6 +66,9 @@ def register(subparsers: Any) -> None:
     sub = p.add_subparsers(dest="dataset_command", metavar="SUBCOMMAND")
     _register_merge(sub)
     _register_crops(sub)
+    from lightgrasp.cli.realdata import register_realdata
+
+    register_realdata(sub)  # prelabel, export, import (docs/realdata.md)
 
 
 def _register_merge(sub: Any) -> None:
