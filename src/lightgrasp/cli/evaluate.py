@@ -10,6 +10,7 @@ the segmenter with the true box (the segmenter alone); ``detector`` runs the tas
 whole path (detector box of the item's class, then the mask). ``--boxes`` scores the
 detector instead: box mAP50 and mAP50-95 (COCO-style, confidence 0.001) at its own input
 size, at the zoom size (384x672) and with both passes merged (the two-scale detector).
+Either is also reported per source (meta "source": rendered / real; docs/realdata.md).
 """
 
 from __future__ import annotations
@@ -95,11 +96,12 @@ def run(args: argparse.Namespace) -> int:
         )  # fmt: skip
         pipe = PerceptionPipeline.from_config(cfg)
         with progress_bar(_frames(args), f"evaluate {name}", enabled=not args.quiet) as bar:
-            summary, _ = evaluate_masks(
+            summary, samples = evaluate_masks(
                 pipe, args.data, args.split, args.prompt, limit=args.limit,
                 on_frame=lambda i, n: bar.advance(),
             )  # fmt: skip
-        results[name] = summary | {"precision": args.precision}
+        per_source = _mask_sources(args, samples)
+        results[name] = summary | {"precision": args.precision, "per_source": per_source}
     if _emit_json(args, results):
         return 0
     print(f"mask IoU on {args.data}/{args.split}, prompt {args.prompt}")
@@ -115,7 +117,35 @@ def run(args: argparse.Namespace) -> int:
         )
         views = ", ".join(f"{k} {v:.3f}" for k, v in s.get("per_view_median", {}).items())
         print(f"{'':<20}median by view: {views}")
+        for src, v in s.get("per_source", {}).items():
+            med, top = v.get("iou_median", 0), v.get("at_least_0.9", 0)
+            print(f"{'':<20}{src} frames: {v['items']} items, median {med:.3f}, "
+                  f"{top:.0%} >= 0.9, {v.get('missed', 0)} missed")  # fmt: skip
     return 0
+
+
+def _mask_sources(args: argparse.Namespace, samples: list[Any]) -> dict[str, Any]:
+    """The mask summary of each source's frames (meta "source": rendered / real)."""
+    from lightgrasp.data.evaluate import summarise
+    from lightgrasp.data.sources import stems_by_source
+
+    of = {st: src for src, sts in stems_by_source(args.data, args.split, args.limit).items()
+          for st in sts}  # fmt: skip
+    groups: dict[str, list[Any]] = {}
+    for sm in samples:
+        groups.setdefault(of.get(sm.frame, "rendered"), []).append(sm)
+    return {src: summarise(v) for src, v in sorted(groups.items())}
+
+
+def _box_sources(args: argparse.Namespace, path: Path, out: dict[str, Any]) -> dict[str, Any]:
+    """Box mAP per source: the whole run's when the split has one source, else a pass
+    over each source's frames."""
+    from lightgrasp.data.sources import boxes_by_source, stems_by_source
+
+    sources = stems_by_source(args.data, args.split, args.limit)
+    if len(sources) == 1:
+        return {next(iter(sources)): {k: v for k, v in out.items() if k != "per_source"}}
+    return boxes_by_source(path, [args.data], args.split, threads=args.threads, limit=args.limit)
 
 
 def _run_boxes(args: argparse.Namespace) -> int:
@@ -131,6 +161,7 @@ def _run_boxes(args: argparse.Namespace) -> int:
         )  # fmt: skip
     out["model"] = path.name
     out["precision"] = args.precision
+    out["per_source"] = _box_sources(args, path, out)
     if _emit_json(args, out):
         return 0
     print(
@@ -145,4 +176,7 @@ def _run_boxes(args: argparse.Namespace) -> int:
                 f"  {k:<10} ({what}): mAP50 {out[k]['map50']:.3f}, "
                 f"mAP50-95 {out[k]['map50_95']:.3f}"
             )
+    for src, v in out["per_source"].items():
+        print(f"  {src} frames ({v['frames']}, {v['labels']} labels): native mAP50 "
+              f"{v['native']['map50']:.3f}, mAP50-95 {v['native']['map50_95']:.3f}")  # fmt: skip
     return 0

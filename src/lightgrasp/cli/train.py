@@ -50,7 +50,11 @@ def register(subparsers: Any) -> None:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--data", required=True, help="dataset folder (or a data.yaml)")
+    p.add_argument(
+        "--data", required=True, action="append",
+        help="dataset folder (or a data.yaml); repeat it to train on several together, "
+        "e.g. rendered + real (docs/realdata.md)",
+    )  # fmt: skip
     p.add_argument("--model", required=True, choices=("det", "seg", "seg-items", "seg-crops"))
     p.add_argument("--imgsz", type=int, default=320, help="training image size (default 320)")
     p.add_argument("--epochs", type=int, default=15, help="epochs (default 15)")
@@ -109,9 +113,7 @@ def parse_hw(text: str | None, flag: str = "--export-imgsz") -> tuple[int, int] 
 def run(args: argparse.Namespace) -> int:
     from lightgrasp.data.training import DEFAULT_PROJECT, TrainOptions, train_model
 
-    data = Path(args.data)
-    if not data.exists():
-        raise InputError(f"--data {data} does not exist")
+    data = _data_arg(args)
     opts = TrainOptions(
         data=data,
         model=args.model,
@@ -160,6 +162,28 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _data_arg(args: argparse.Namespace) -> Path:
+    """``--data``: one folder / data.yaml, or several folders -> a combined data.yaml in
+    the runs folder (:func:`lightgrasp.data.sources.combined_data_yaml`)."""
+    from lightgrasp.data.sources import combined_data_yaml
+    from lightgrasp.data.training import DEFAULT_PROJECT
+    from lightgrasp.io import atomic_write_text
+
+    paths = [Path(d) for d in args.data]
+    for d in paths:
+        if not d.exists():
+            raise InputError(f"--data {d} does not exist")
+    if len(paths) == 1:
+        return paths[0]
+    if any(not d.is_dir() for d in paths):
+        raise InputError("several --data must all be dataset folders")
+    label_set = "seg" if args.model == "seg" else args.model
+    name = args.run_name or Path(args.out).with_suffix("").name
+    project = Path(args.project) if args.project else DEFAULT_PROJECT
+    dest = project / f"{name}_{label_set}_data.yaml"
+    return atomic_write_text(dest, combined_data_yaml(paths, label_set))
+
+
 def _from_cli() -> bool:
     return len(sys.argv) > 1 and "train" in sys.argv[1:]
 
@@ -167,8 +191,7 @@ def _from_cli() -> bool:
 def _argv(args: argparse.Namespace) -> list[str]:
     out = [
         "train",
-        "--data",
-        str(args.data),
+        *[v for d in args.data for v in ("--data", str(d))],
         "--model",
         args.model,
         "--imgsz",

@@ -143,12 +143,14 @@ def evaluate_masks(
     *,
     limit: int | None = None,
     on_frame: Callable[[int, int], None] | None = None,
+    stems: Sequence[str] | None = None,
 ) -> tuple[dict[str, Any], list[MaskSample]]:
-    """Score every labelled item of ``split``; returns (summary, samples)."""
+    """Score every labelled item of ``split`` (or of the frames ``stems``); returns
+    (summary, samples)."""
     spec = PIPELINES.get(getattr(pipeline, "pipeline", ""))
     if prompt == "gt" and spec is not None and not spec.promptable:
         raise InputError(f"the {spec.name} pipeline has no prompt: use --prompt detector")
-    stems = frame_stems(data, split, limit)
+    stems = list(stems) if stems is not None else frame_stems(data, split, limit)
     samples: list[MaskSample] = []
     for i, stem in enumerate(stems):
         rgb, inst, meta = load_frame(data, split, stem)
@@ -255,10 +257,12 @@ def evaluate_boxes(
     threads: int = 2,
     limit: int | None = None,
     on_frame: Callable[[int, int], None] | None = None,
+    stems: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Box mAP50 / mAP50-95 of the runtime detector (onnxruntime, confidence 0.001 as
     for any mAP) at its own input size, at ``zoom_size`` (a dynamic model only) and
-    both passes merged by class-wise NMS (the two-scale detector)."""
+    both passes merged by class-wise NMS (the two-scale detector); ``stems``: only
+    these frames of the split."""
     from lightgrasp.perception.detections import Detections
     from lightgrasp.perception.models.decode import nms
 
@@ -268,7 +272,7 @@ def evaluate_boxes(
     if "zoom" in passes:
         acc["two-scale"] = []
     gts: list[np.ndarray] = []
-    stems = frame_stems(data, split, limit)
+    stems = list(stems) if stems is not None else frame_stems(data, split, limit)
     for i, stem in enumerate(stems):
         rgb, inst, meta = load_frame(data, split, stem)
         gb, gc = gt_boxes(inst, meta)

@@ -380,6 +380,11 @@ def _evaluate_into(
         record["runtime_mask_iou"] = runtime_mask_iou(Path(record["onnx"]), data_yaml, opts)
     if opts.export and opts.model == "det":
         record["runtime_boxes"] = runtime_boxes(Path(record["onnx"]), data_yaml, opts)
+    if opts.export:  # rendered / real apart (lightgrasp.data.sources)
+        from lightgrasp.data.sources import per_source_accuracy
+
+        onnx, n = Path(record["onnx"]), opts.threads
+        record["per_source"] = per_source_accuracy(opts.model, onnx, data_yaml, threads=n)
 
 
 def _pretrained_arg(opts: TrainOptions) -> str | bool:
@@ -670,6 +675,8 @@ def _card_runtime_rows(record: dict[str, Any]) -> list[str]:
                 f"| runtime test mAP50 / mAP50-95 (ONNX, {what}) | "
                 f"{boxes[key]['map50']:.3f} / {boxes[key]['map50_95']:.3f} |"
             )
+    for source, r in (record.get("per_source") or {}).items():
+        lines.append(_source_row(source, r))
     runtime = record.get("runtime_mask_iou")
     if runtime:
         lines.append(
@@ -679,6 +686,15 @@ def _card_runtime_rows(record: dict[str, Any]) -> list[str]:
             f"{runtime['items']} items >= 0.9 |"
         )
     return lines
+
+
+def _source_row(source: str, r: dict[str, Any]) -> str:
+    """One model card row of the per-source test accuracy (onnxruntime)."""
+    if "native" in r:
+        what = f"box mAP50 {r['native']['map50']:.3f}, mAP50-95 {r['native']['map50_95']:.3f}"
+    else:
+        what = f"true-box mask IoU median {r.get('iou_median', 0):.3f} of {r['items']} items"
+    return f"| runtime test accuracy, {source} frames ({r.get('frames', '?')}) | {what} |"
 
 
 def _card_outro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
