@@ -50,8 +50,9 @@ def label_lines(img: AnnotatedImage, aset: AnnotationSet, *, tool: str) -> list[
         x1, y1, x2, y2 = a.box
         if a.mask is None and tool == "labelstudio":
             vals = [(x1 + x2) / 2 / w, (y1 + y2) / 2 / h, (x2 - x1) / w, (y2 - y1) / h]
-        elif a.mask is None:
-            vals = [x1 / w, y1 / h, x2 / w, y1 / h, x2 / w, y2 / h, x1 / w, y2 / h]
+        elif a.mask is None:  # the box's pixels: vertices at the last pixel's index
+            xr, yb = max(x2 - 1, x1), max(y2 - 1, y1)
+            vals = [x1 / w, y1 / h, xr / w, y1 / h, xr / w, yb / h, x1 / w, yb / h]
         else:
             poly = mask_polygons(a.mask, largest_only=True)[0] / np.array([w, h])
             vals = poly.reshape(-1).tolist()
