@@ -150,8 +150,10 @@ def test_coco_classes_are_matched_by_name_not_by_id() -> None:
         (lambda d: d["annotations"][0].update(category_id=99), "unknown or missing"),
         (lambda d: d["annotations"][0].update(bbox=[1, 2]), r"bbox must be \[x, y, w, h\]"),
         (lambda d: d["annotations"][0].update(image_id=42), "unknown image ids"),
-        (lambda d: d["annotations"][0].update(segmentation={"size": [2, 2], "counts": [4]}),
-         "RLE mask is"),  # fmt: skip
+        (
+            lambda d: d["annotations"][0].update(segmentation={"size": [2, 2], "counts": [4]}),
+            "RLE mask is",
+        ),  # fmt: skip
     ],
 )
 def test_coco_bad_input(edit, match: str) -> None:
@@ -180,7 +182,9 @@ def test_yolo_labelstudio_layout_round_trip(tmp_path: Path) -> None:
     assert json.loads((tmp_path / "notes.json").read_text())["categories"][2]["name"] == "tape"
     lines = (tmp_path / "labels" / "rec_000000_left_rgb.txt").read_text().splitlines()
     box = next(s for s in lines if s.startswith("1 ")).split()
-    assert np.allclose([float(v) for v in box[1:]], [15.25 / W, 52.5 / H, 20.5 / W, 15 / H], atol=1e-6)
+    assert np.allclose(
+        [float(v) for v in box[1:]], [15.25 / W, 52.5 / H, 20.5 / W, 15 / H], atol=1e-6
+    )
     _same(_set(), read_yolo(tmp_path, _sizes(_set())), mask_iou=0.95, box_px=1.01)
 
 
@@ -190,7 +194,9 @@ def test_yolo_cvat_segmentation_layout(tmp_path: Path) -> None:
     write_yolo(_set(), tmp_path, tool="cvat")
     doc = yaml.safe_load((tmp_path / "data.yaml").read_text())
     assert doc["names"] == dict(enumerate(CLASSES)) and doc["train"] == "images/train"
-    assert (tmp_path / "train.txt").read_text().splitlines()[0] == "images/train/rec_000000_left_rgb.png"
+    assert (tmp_path / "train.txt").read_text().splitlines()[
+        0
+    ] == "images/train/rec_000000_left_rgb.png"
     back = read_yolo(tmp_path, _sizes(_set()))
     cereal = next(a for a in back.images[0].annotations if a.name == "cereal")
     assert cereal.mask is not None  # the format has polygons only: the box's rectangle
@@ -209,8 +215,11 @@ def test_yolo_cvat_yolo11_boxes(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     ("line", "match"),
-    [("7 0.5 0.5 0.1 0.1", "class 7 is not"), ("0 0.5 0.5 0.1", "neither a box"),
-     ("x 0.5 0.5 0.1 0.1", "not 'class values")],  # fmt: skip
+    [
+        ("7 0.5 0.5 0.1 0.1", "class 7 is not"),
+        ("0 0.5 0.5 0.1", "neither a box"),
+        ("x 0.5 0.5 0.1 0.1", "not 'class values"),
+    ],  # fmt: skip
 )
 def test_yolo_bad_lines(tmp_path: Path, line: str, match: str) -> None:
     (tmp_path / "classes.txt").write_text("a\nb\n")
@@ -255,7 +264,9 @@ def test_labelstudio_round_trip_polygons_and_boxes() -> None:
     assert skipped == []
     _same(_set(), got, mask_iou=0.95, box_px=0.01)
     poly = to_tasks(_set())[0]["predictions"][0]["result"][0]
-    assert poly["type"] == "polygonlabels" and all(0 <= p <= 100 for xy in poly["value"]["points"] for p in xy)
+    assert poly["type"] == "polygonlabels" and all(
+        0 <= p <= 100 for xy in poly["value"]["points"] for p in xy
+    )
 
 
 def test_labelstudio_takes_the_last_kept_annotation_and_skips_unannotated() -> None:

@@ -12,7 +12,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -50,8 +53,9 @@ def _correct(doc: dict, truth: dict) -> dict:
                 seg, crowd = encode_rle(m, compressed=False), 1
             else:
                 seg, crowd = [p.reshape(-1).tolist() for p in mask_polygons(m)], 0
+            bbox = [x1, y1, x2 - x1, y2 - y1]  # COCO: x, y, w, h in pixels
             anns.append({"id": len(anns) + 1, "image_id": im["id"], "category_id": cat[name],
-                         "segmentation": seg, "area": int(m.sum()), "bbox": [x1, y1, x2 - x1, y2 - y1],
+                         "segmentation": seg, "area": int(m.sum()), "bbox": bbox,
                          "iscrowd": crowd, "attributes": {"occluded": False}})  # fmt: skip
     return dict(doc, annotations=anns)
 
@@ -92,7 +96,9 @@ def test_imported_frames_form_a_dataset_with_the_true_masks(real: dict[str, Path
         meta = json.loads(p.read_text())
         assert meta["source"] == "real" and meta["recording"]["cam2base"] is not None
         split, stem = meta["split"], p.stem
-        inst = np.asarray(__import__("cv2").imread(str(ds / "instances" / split / f"{stem}.png"), 0))
+        inst = np.asarray(
+            __import__("cv2").imread(str(ds / "instances" / split / f"{stem}.png"), 0)
+        )
         objects = truth[meta["recording"]["file"]]
         assert sorted(lb["name"] for lb in meta["labels"]) == sorted(n for n, _ in objects)
         det = (ds / "det" / "labels" / split / f"{stem}.txt").read_text().splitlines()
@@ -107,7 +113,9 @@ def test_imported_frames_form_a_dataset_with_the_true_masks(real: dict[str, Path
 
 def test_evaluate_reports_the_real_source(real: dict[str, Path], capsys) -> None:
     capsys.readouterr()
-    assert main(["evaluate", "--data", str(real["ds"]), "--split", "train", "--json", "--quiet"]) == 0
+    assert (
+        main(["evaluate", "--data", str(real["ds"]), "--split", "train", "--json", "--quiet"]) == 0
+    )
     out = json.loads(capsys.readouterr().out)["two-stage-crop"]
     assert set(out["per_source"]) == {"real"} and out["per_source"]["real"]["items"] == out["items"]
 
@@ -116,7 +124,9 @@ def test_evaluate_reports_the_real_source(real: dict[str, Path], capsys) -> None
     importlib.util.find_spec("ultralytics") is None,
     reason="fine-tuning needs ultralytics (the train extra); run this file with the training venv",
 )
-def test_fine_tune_on_rendered_and_real_then_evaluate_per_source(real: dict[str, Path], capsys) -> None:
+def test_fine_tune_on_rendered_and_real_then_evaluate_per_source(
+    real: dict[str, Path], capsys
+) -> None:
     tmp = real["tmp"]
     rendered = tmp / "rendered"
     argv = ["dataset", "--out", str(rendered), "--split", "all", "--num", "2", "--num-val", "1",
@@ -129,7 +139,12 @@ def test_fine_tune_on_rendered_and_real_then_evaluate_per_source(real: dict[str,
             "--imgsz", "64", "--epochs", "1", "--batch", "4", "--threads", "1",
             "--weights", str(weights), "--out", str(models / "ft_det"),
             "--project", str(tmp / "runs")]  # fmt: skip
-    assert main(argv) == 0
+    # its own process: torch segfaults when imported after MuJoCo rendered with EGL in
+    # the same process (seen with the training venv's torch)
+    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
+    cmd = [sys.executable, "-m", "lightgrasp.cli.main", *argv]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     card = json.loads((models / "ft_det.json").read_text())
     assert set(card["per_source"]) == {"rendered", "real"}
     assert card["per_source"]["real"]["frames"] == 1  # the real test split

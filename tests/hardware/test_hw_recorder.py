@@ -65,7 +65,9 @@ def test_a_moving_arm_is_flagged_and_nothing_is_commanded(tmp_path: Path) -> Non
     meta = json.loads(rec.path.read_text())
     assert meta["extra"]["arm_moved_rad"] == pytest.approx(0.01) and arm.reads == 2
     still = _ReadOnlyArm(cam.records[0].q)
-    (rec2,) = record_frames(cam, still, model, tmp_path, RecordOptions(frames=1), sleep=lambda s: None)
+    (rec2,) = record_frames(
+        cam, still, model, tmp_path, RecordOptions(frames=1), sleep=lambda s: None
+    )
     assert not rec2.moving and rec2.path.name == "rec_000001_left.json"  # numbering goes on
 
 
