@@ -27,6 +27,8 @@ FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "replay"
 class _ReadOnlyArm:
     """Joints that drift by ``step`` per reading; any motion command fails the test."""
 
+    live = True  # a real arm: read before and after each grab
+
     def __init__(self, q: np.ndarray, step: float = 0.0) -> None:
         self.q, self.step, self.reads = np.asarray(q, float), step, 0
 
@@ -45,6 +47,7 @@ def test_records_replay_frames_with_the_camera_pose_from_fk(tmp_path: Path) -> N
     opts = RecordOptions(frames=3, every_s=0.5)
     got = record_frames(cam, ReplayJoints(cam), model, tmp_path, opts, sleep=sleeps.append)
     assert len(got) == 3 and sleeps == [0.5, 0.5]
+    assert not any(f.moving for f in got)  # a replay's joints change between frames only
     recs = load_replay_records(tmp_path)
     assert [r.stem for r in recs] == [f"rec_{k:06d}_left" for k in range(3)]
     for r, src in zip(recs, cam.captured, strict=True):

@@ -11,7 +11,8 @@ much, and the CLI warns, because its pose is then uncertain.
 The devices are any ``Camera`` (ZED / RealSense drivers, the simulator's camera, a
 replay folder) and anything with ``joint_positions()`` (a :class:`ReceiveOnlyUR` on the
 real robot: ur_rtde's receive interface only, so no control script is uploaded and the
-controller's TCP is not touched; the simulator's arm; :class:`ReplayJoints`).
+controller's TCP is not touched; the simulator's arm; :class:`ReplayJoints`, which is
+not ``live``: read after the grab only).
 """
 
 from __future__ import annotations
@@ -120,10 +121,11 @@ def record_frames(
         if k:
             sleep(opts.every_s)
         for side in opts.sides:
-            q0 = _joints(joints)
+            live = getattr(joints, "live", True)
+            q0 = _joints(joints) if live else None
             frame = camera.capture(side)
             q = _joints(joints)
-            moved = float(np.max(np.abs(q - q0)))
+            moved = 0.0 if q0 is None else float(np.max(np.abs(q - q0)))
             gt = frame.ground_truth if labels else None
             path = save_replay_frame(
                 out,
@@ -145,7 +147,11 @@ def record_frames(
 
 class ReplayJoints:
     """The joints recorded with the frame a replay camera gave last (before the first
-    capture: the first frame's), to re-record a replay folder."""
+    capture: the first frame's), to re-record a replay folder. Not ``live``: the
+    recorder reads it after each grab only (a replay's joints change between frames
+    without the arm moving during one)."""
+
+    live = False
 
     def __init__(self, camera: Any) -> None:
         self._camera = camera
