@@ -94,11 +94,11 @@ def _source(args: argparse.Namespace, stack: ExitStack) -> tuple[Any, Any, Any, 
 
     hw = load_hardware_config(args.config)
     robot_cfg = load_robot_config(hw.robot_config)
-    camera = make_camera(hw, robot_cfg)
-    stack.callback(getattr(camera, "close", lambda: None))
+    real_camera = make_camera(hw, robot_cfg)
+    stack.callback(getattr(real_camera, "close", lambda: None))
     arm = ReceiveOnlyUR.connect(hw.arm)
     stack.callback(arm.close)
-    return camera, arm, arm_from_config(robot_cfg.arm), None
+    return real_camera, arm, arm_from_config(robot_cfg.arm), None
 
 
 def _sim_source(args: argparse.Namespace, stack: ExitStack) -> tuple[Any, Any, Any, Any]:

@@ -85,7 +85,8 @@ def to_coco(aset: AnnotationSet, *, tool: str = "cvat", masks: str = "polygon") 
         raise InputError(f"masks must be one of {', '.join(MASK_MODES)}, got {masks!r}")
     prefix = "images/" if tool == "labelstudio" else ""
     cats = [{"id": first + k, "name": n, "supercategory": ""} for k, n in enumerate(aset.classes)]
-    images, anns = [], []
+    images: list[dict[str, Any]] = []
+    anns: list[dict[str, Any]] = []
     for i, img in enumerate(aset.images):
         images.append({"id": first + i, "file_name": prefix + img.file_name,
                        "width": img.width, "height": img.height})  # fmt: skip
@@ -113,8 +114,9 @@ def _mask_of(seg: Any, h: int, w: int) -> np.ndarray | None:
             raise InputError(f"COCO: an RLE mask is {m.shape}, its image {(h, w)}")
         return m
     if isinstance(seg, list):
-        m = polygons_mask([p for p in seg if len(p) >= 6], h, w) if seg else None
-        return m if m is not None and m.any() else None
+        polys = [p for p in seg if isinstance(p, list) and len(p) >= 6]
+        poly = polygons_mask(polys, h, w) if polys else None
+        return poly if poly is not None and poly.any() else None
     raise InputError(f"COCO: segmentation must be polygons or RLE, got {type(seg).__name__}")
 
 

@@ -94,7 +94,7 @@ def _instances(
     """The instance map and the objects in label order (masked, largest first; then
     box-only)."""
     masked = sorted((a for a in img.annotations if a.mask is not None),
-                    key=lambda a: -int(np.count_nonzero(a.mask)))  # fmt: skip
+                    key=lambda a: -int(np.count_nonzero(np.asarray(a.mask))))  # fmt: skip
     boxes = [a for a in img.annotations if a.mask is None]
     if len(masked) + len(boxes) > 254:
         raise InputError(f"{img.file_name}: more than 254 objects")
@@ -115,8 +115,8 @@ def _label_lines(inst: np.ndarray, objects: list[Annotation], classes: tuple[str
         x1, y1, x2, y2 = (min(max(v, 0.0), lim) for v, lim in zip(a.box, (w, h, w, h), strict=True))
         det.append(f"{c} {(x1 + x2) / 2 / w:.6f} {(y1 + y2) / 2 / h:.6f} "
                    f"{(x2 - x1) / w:.6f} {(y2 - y1) / h:.6f}")  # fmt: skip
-        mine = inst == j if a.mask is not None else None
-        pixels = int(np.count_nonzero(mine)) if mine is not None else 0
+        mine = (inst == j) if a.mask is not None else np.zeros_like(inst, bool)
+        pixels = int(np.count_nonzero(mine))
         poly = mask_polygon(mine) if pixels else None
         if poly is not None:
             seg.append(f"{c} " + " ".join(f"{min(max(v, 0.0), 1.0):.6f}" for v in poly.reshape(-1)))
