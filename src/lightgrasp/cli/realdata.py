@@ -47,6 +47,7 @@ def register_realdata(sub: Any) -> None:
                    help="CVAT COCO masks: editable polygons or exact RLE (polygon)")  # fmt: skip
     e.add_argument("--image-prefix", dest="rd_prefix", default=None,
                    help="Label Studio data.image prefix (/data/local-files/?d=)")  # fmt: skip
+    e.add_argument("--items-config", dest="rd_items", default=None, help="item catalogue YAML")
     e.set_defaults(func=run_export)
     _register_import(sub)
 
@@ -107,10 +108,15 @@ def run_prelabel(args: argparse.Namespace) -> int:
 def run_export(args: argparse.Namespace) -> int:
     from lightgrasp.config.items import load_item_catalogue
     from lightgrasp.data.annotations.files import PRELABELS, export_labels, load_prelabels
+    from lightgrasp.data.annotations.model import AnnotationSet
 
     folder = _recording(args.rd_dir)
-    classes = tuple(load_item_catalogue().names())
-    aset = load_prelabels(folder, classes)
+    catalogue = tuple(load_item_catalogue(args.rd_items).names())
+    pre = load_prelabels(folder, catalogue)
+    # every catalogue class, so that the person can label what the detector does not know
+    aset = AnnotationSet(
+        pre.images, pre.classes + tuple(c for c in catalogue if c not in pre.classes)
+    )
     if not (folder / PRELABELS).is_file():
         print(f"no {PRELABELS} in {folder}: exporting the frames with no labels")
     out = args.rd_out or folder / "export" / f"{args.rd_tool}-{args.rd_format}"
