@@ -93,6 +93,21 @@ def data_roots(data_yaml: Path) -> list[Path]:
     return [data_yaml.parent.parent]
 
 
+def merged_summary(roots: Sequence[Path]) -> dict[str, Any]:
+    """The dataset.json summaries of several folders as one: frames per split added up,
+    the seeds joined (``real`` for an imported folder)."""
+    from lightgrasp.data.layout import count_frames, read_summary
+
+    frames = {s: 0 for s in SPLITS}
+    seeds = []
+    for root in roots:
+        for split, n in count_frames(Path(root)).items():
+            frames[split] += n
+        seed = read_summary(Path(root)).get("seed")
+        seeds.append("real" if seed is None else str(seed))
+    return {"seed": " + ".join(seeds), "frames": frames, "image_format": "png", "config": None}
+
+
 def masks_by_source(pipeline: Any, roots: Sequence[Path], split: str, prompt: str,
                     limit: int | None = None) -> dict[str, Any]:  # fmt: skip
     """Mask IoU summary per source, over every dataset folder (samples pooled)."""

@@ -188,7 +188,12 @@ def resolve_data_yaml(data: Path, model: str) -> Path:
 
 
 def dataset_summary(data_yaml: Path) -> dict[str, Any]:
-    """The generator's dataset.json beside the label set (empty when absent)."""
+    """The generator's dataset.json beside the label set (empty when absent); for a
+    combined data.yaml the folders' summaries added up (:mod:`lightgrasp.data.sources`)."""
+    from lightgrasp.data.sources import data_roots, merged_summary
+
+    if len(roots := data_roots(data_yaml)) > 1:
+        return merged_summary(roots)
     for p in (data_yaml.parent.parent / "dataset.json", data_yaml.parent / "dataset.json"):
         if p.is_file():
             try:
@@ -602,8 +607,9 @@ def _card_intro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
         f"# {opts.stem.name}",
         "",
         f"YOLO11n {kind}, {_card_origin(opts, record)}, on frames rendered by "
-        "`lightgrasp dataset` (docs/dataset.md). Ultralytics is AGPL-3.0 and says trained "
-        "weights are too."
+        "`lightgrasp dataset` (docs/dataset.md)"
+        + (" and real frames (docs/realdata.md)" if "real" in record.get("per_source", {}) else "")
+        + ". Ultralytics is AGPL-3.0 and says trained weights are too."
         + (f" Training run: `{opts.name}`." if opts.name != opts.stem.name else ""),
         "",
         "| | |",
