@@ -190,7 +190,12 @@ def resolve_data_yaml(data: Path, model: str) -> Path:
 
 
 def dataset_summary(data_yaml: Path) -> dict[str, Any]:
-    """The generator's dataset.json beside the label set (empty when absent)."""
+    """The generator's dataset.json beside the label set (empty when absent); for a
+    combined data.yaml the folders' summaries added up (:mod:`lightgrasp.data.sources`)."""
+    from lightgrasp.data.sources import data_roots, merged_summary
+
+    if len(roots := data_roots(data_yaml)) > 1:
+        return merged_summary(roots)
     for p in (data_yaml.parent.parent / "dataset.json", data_yaml.parent / "dataset.json"):
         if p.is_file():
             try:
@@ -382,6 +387,11 @@ def _evaluate_into(
         record["runtime_mask_iou"] = runtime_mask_iou(Path(record["onnx"]), data_yaml, opts)
     if opts.export and opts.model == "det":
         record["runtime_boxes"] = runtime_boxes(Path(record["onnx"]), data_yaml, opts)
+    if opts.export:  # rendered / real apart (lightgrasp.data.sources)
+        from lightgrasp.data.sources import per_source_accuracy
+
+        onnx, n = Path(record["onnx"]), opts.threads
+        record["per_source"] = per_source_accuracy(opts.model, onnx, data_yaml, threads=n)
 
 
 def _pretrained_arg(opts: TrainOptions) -> str | bool:
@@ -601,8 +611,9 @@ def _card_intro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
         f"# {opts.stem.name}",
         "",
         f"YOLO11n {kind}, {_card_origin(opts, record)}, on frames rendered by "
-        "`lightgrasp dataset` (docs/dataset.md). Ultralytics is AGPL-3.0 and says trained "
-        "weights are too."
+        "`lightgrasp dataset` (docs/dataset.md)"
+        + (" and real frames (docs/realdata.md)" if "real" in record.get("per_source", {}) else "")
+        + ". Ultralytics is AGPL-3.0 and says trained weights are too."
         + (f" Training run: `{opts.name}`." if opts.name != opts.stem.name else ""),
         "",
         "| | |",
@@ -674,6 +685,8 @@ def _card_runtime_rows(record: dict[str, Any]) -> list[str]:
                 f"| runtime test mAP50 / mAP50-95 (ONNX, {what}) | "
                 f"{boxes[key]['map50']:.3f} / {boxes[key]['map50_95']:.3f} |"
             )
+    for source, r in (record.get("per_source") or {}).items():
+        lines.append(_source_row(source, r))
     runtime = record.get("runtime_mask_iou")
     if runtime:
         lines.append(
@@ -683,6 +696,15 @@ def _card_runtime_rows(record: dict[str, Any]) -> list[str]:
             f"{runtime['items']} items >= 0.9 |"
         )
     return lines
+
+
+def _source_row(source: str, r: dict[str, Any]) -> str:
+    """One model card row of the per-source test accuracy (onnxruntime)."""
+    if "native" in r:
+        what = f"box mAP50 {r['native']['map50']:.3f}, mAP50-95 {r['native']['map50_95']:.3f}"
+    else:
+        what = f"true-box mask IoU median {r.get('iou_median', 0):.3f} of {r['items']} items"
+    return f"| runtime test accuracy, {source} frames ({r.get('frames', '?')}) | {what} |"
 
 
 def _card_outro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
