@@ -52,6 +52,7 @@ __all__ = [
 #: Model (a key of ``lightgrasp.pipelines.MODEL_FILES``) -> how its input is calibrated.
 QUANTIZABLE = {
     "detector": "frames",
+    "object-detector": "frames",
     "crop-segmenter": "crops",
     "segmenter": "frames",
     "one-stage": "frames",
