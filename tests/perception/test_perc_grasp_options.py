@@ -108,8 +108,8 @@ def test_taper_of_a_round_outline(s_mm, steep):
 
 
 def test_pads_stay_above_a_blister_card():
-    """The pads reach half their length past the TCP: a bubble on a card is pinched high
-    enough that they do not land on the card."""
+    """The pads span half their length either side of the TCP: a bubble on a card is
+    pinched with the fingertips (the pads' lowest part) above the card."""
     reach = GRIPPER.finger_depth_mm / 2000.0
     card = Box((0.55, 0.0, Z0 + 0.00175), (0.12, 0.10, 0.0035))
     bubble = Box((0.55, 0.0, Z0 + 0.0035 + 0.0175), (0.040, 0.030, 0.035))
@@ -117,4 +117,33 @@ def test_pads_stay_above_a_blister_card():
     g = plan_grasp(*args, **kw)
     assert g.approach[2] < -0.99
     assert g.tcp2base[2, 3] - reach >= Z0 + 0.0035 + 0.002  # pad bottoms above the card
-    assert any("pinched" in n for n in g.notes)
+
+
+@pytest.mark.parametrize("bubble_mm", [18.0, 22.0, 26.0])
+def test_a_low_blister_bubble_is_pinched_with_the_tips_just_above_the_card(bubble_mm):
+    """One pad model: only what lies above the fingertips is in the pads' way. The old
+    double count (pads reaching another half pad past the tips) refused every bubble
+    lower than ~26 mm, although the pads clear the card."""
+    reach = GRIPPER.finger_depth_mm / 2000.0
+    h = bubble_mm / 1000.0
+    card = Box((0.55, 0.0, Z0 + 0.0015), (0.12, 0.10, 0.003))
+    bubble = Box((0.55, 0.0, Z0 + 0.003 + h / 2), (0.045, 0.035, h))
+    args, kw = _scene([(1, card), (1, bubble)], bubble.center)
+    g = plan_grasp(*args, **kw)
+    tip_z = g.tcp2base[2, 3] - reach
+    assert g.approach[2] < -0.99
+    assert tip_z >= Z0 + 0.003 + 0.002  # the tips above the card
+    assert tip_z <= Z0 + 0.003 + h - 0.008  # and at least 8 mm down the bubble's sides
+
+
+def test_one_pad_model_the_boxes_span_half_a_pad_either_side_of_the_tcp():
+    """finger_boxes and the TCP share one pad model: the pads centred on the TCP."""
+    from lightgrasp.perception import grasp_geometry as gg
+
+    fd, m = GRIPPER.finger_depth_mm / 1000.0, 0.002
+    assert gg.pad_span(fd) == pytest.approx((-fd / 2, fd / 2))
+    boxes = gg.finger_boxes(
+        0.05, 0.04, finger_width=0.022, finger_thickness=0.01, finger_depth=fd, clearance=m
+    )
+    for lo, hi in boxes:
+        assert lo[2] == pytest.approx(-fd / 2 - m) and hi[2] == pytest.approx(fd / 2 + m)

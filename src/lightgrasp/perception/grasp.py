@@ -17,7 +17,8 @@ a width fits when ``width <= stroke_max - 2 * clearance``. Each fitting candidat
 finger clearance boxes (the paper's enhanced bounding box, plus the pre-grasp path) are
 checked against the ``obstacles`` mask: in 3-D where it has depth, in the image where it
 has none. No feasible candidate -> :class:`~lightgrasp.errors.NoGraspError` with the
-reasons. The TCP is the centre of the fingertips (see ``grasp_geometry``).
+reasons. The TCP is the centre between the pads, the fingertips half a pad length ahead
+of it (the one pad model of ``grasp_geometry``, used by every check).
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ from lightgrasp.perception.posture import (
 class Grasp:
     """A planned grasp in the arm base frame (metres, unit vectors, degrees for rolls)."""
 
-    tcp2base: np.ndarray  # (4, 4) TCP (fingertip centre) pose at the grasp
+    tcp2base: np.ndarray  # (4, 4) TCP (centre between the pads) pose at the grasp
     pregrasp_tcp2base: np.ndarray  # (4, 4) backed off along the approach
     command: np.ndarray  # (6,) UR pose [x, y, z, rx, ry, rz] of tcp2base
     pregrasp_command: np.ndarray  # (6,)

@@ -1,10 +1,11 @@
 """Clearance checks of a grasp candidate beyond the fingers' own boxes (see
 :mod:`lightgrasp.perception.grasp_search`): the gripper body against the object and its
-neighbours, the fully opened fingers at the release, the pads' reach past the planned
-fingertips, and sides that slope under the pads.
+neighbours, the fully opened fingers at the release, what lies below the pads beside a
+top pinch, and sides that slope under the pads.
 
 Points are in the candidate's grasp frame (W across the fingers, S along the pads'
-width, D along the approach) and sorted by S; the TCP is the origin after subtracting
+width, D along the approach) and sorted by S; the TCP (the centre between the pads, see
+:func:`~lightgrasp.perception.grasp_geometry.pad_span`) is the origin after subtracting
 ``local`` (the TCP in that frame).
 """
 
@@ -16,7 +17,6 @@ from lightgrasp.perception import grasp_geometry as gg
 from lightgrasp.perception.grasp_setup import (
     MIN_OBSTACLE_HITS,
     MIN_SLAB_POINTS,
-    PAD_REACH_FRACTION,
     PALM_DEPTH_M,
     RELEASE_MARGIN_M,
     SELF_MARGIN_M,
@@ -84,22 +84,23 @@ def pad_limit(
     W: np.ndarray,
     D: np.ndarray,
     w_range: tuple[float, float],
-    d_tcp: float,
+    d_tip: float,
 ) -> float | None:
-    """Top grasps: the deepest TCP at which the pads, which reach half their length past
-    the planned fingertips, stay above the object's points beside the pinch (a pouch's
-    dome under its seam, a blister card under its bubble); None when ``d_tcp`` is clear."""
+    """Top grasps: the deepest fingertip depth at which the pads stay above the object's
+    points beside the pinch (a pouch's dome under its seam, a blister card under its
+    bubble); None when fingertips at ``d_tip`` are clear. The fingertips are the pads'
+    lowest part (:func:`~lightgrasp.perception.grasp_geometry.pad_span`): only points
+    above them plus the margin are in the way, not the room below them."""
     m = SELF_MARGIN_M
     sl = _slab(S, s, st.fw / 2.0 + m)
     W, D = W[sl], D[sl]
     w_mid, half = 0.5 * (w_range[0] + w_range[1]), 0.5 * (w_range[1] - w_range[0])
     off = np.abs(W - w_mid)
     beside = (off >= half + m) & (off <= half + st.clearance + st.ft + m)
-    reach = PAD_REACH_FRACTION * st.fd + m
-    under = beside & (D > d_tcp - st.fd) & (D <= d_tcp + reach)
+    under = beside & (D > d_tip - st.fd) & (D <= d_tip + m)
     if np.count_nonzero(under) < MIN_OBSTACLE_HITS:
         return None
-    return float(np.sort(D[under])[MIN_OBSTACLE_HITS - 1]) - reach
+    return float(np.sort(D[under])[MIN_OBSTACLE_HITS - 1]) - m
 
 
 def taper(st: Setup, S: np.ndarray, W: np.ndarray, s: float) -> float:

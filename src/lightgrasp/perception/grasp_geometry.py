@@ -3,8 +3,12 @@
 Tool frame (DESIGN.md): fingers close along tool x, tool z is the approach, y = z x x.
 A grasp frame is a rotation ``R`` whose columns are (x, y, z) of the tool in the base
 frame; points in that frame are (W, S, D): W across the fingers, S along the pads'
-width (the "slab" axis), D along the approach. The TCP is the centre of the fingertips;
-the pads reach from the TCP back towards the flange (D in [-finger_depth, 0]).
+width (the "slab" axis), D along the approach.
+
+The pad model (one for every check and for the TCP placement): the TCP is the centre
+between the Robotiq 2F-85's pads (``flange2tcp`` in configs/robot.yaml, the pad geoms of
+``sim/mjcf_robot.py``), so the pads span D in [-finger_depth / 2, +finger_depth / 2]
+about it and the fingertips lead the TCP by half a pad length (:func:`pad_span`).
 """
 
 from __future__ import annotations
@@ -119,6 +123,13 @@ def box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.where(idx == 0, lo, hi)
 
 
+def pad_span(finger_depth: float) -> tuple[float, float]:
+    """The pads' extent (D_lo, D_hi) along the approach relative to the TCP: half the pad
+    length behind it and half ahead of it (the fingertips), see the module doc."""
+    half = finger_depth / 2.0
+    return -half, half
+
+
 def finger_boxes(
     opening: float,
     width: float,
@@ -132,13 +143,15 @@ def finger_boxes(
     """The two fingers' clearance boxes (lo, hi) in the grasp frame (TCP at the origin).
 
     Across: from the object's edge (width / 2) to the finger's outer face plus clearance;
-    along the pads' width +-(finger_width / 2 + clearance); along the approach from the
-    fingertips (+clearance) back over the pad length, plus ``sweep`` (the pre-grasp path).
+    along the pads' width +-(finger_width / 2 + clearance); along the approach over the
+    pads' span about the TCP (:func:`pad_span`) grown by ``clearance``, plus ``sweep``
+    behind it (the pre-grasp path the fingers come along).
     """
     inner = min(width, opening) / 2.0
     outer = opening / 2.0 + finger_thickness + clearance
     hw = finger_width / 2.0 + clearance
-    d_lo, d_hi = -(finger_depth + clearance + sweep), clearance
+    back, tip = pad_span(finger_depth)
+    d_lo, d_hi = back - clearance - sweep, tip + clearance
     return [
         (np.array([inner, -hw, d_lo]), np.array([outer, hw, d_hi])),
         (np.array([-outer, -hw, d_lo]), np.array([-inner, hw, d_hi])),

@@ -201,10 +201,6 @@ class GraspSearch:
         failed = self._clearance_failure(c, fr, where, tcp, opening, width, boxes)
         if failed is not None:
             return failed
-        if c.kind == "top":
-            # the checks above place the fingertips at ``tcp``; the TCP is the centre
-            # between the pads (robot config, simulator), half a pad length back
-            tcp = tcp - c.R[:, 2] * (st.fd / 2.0)
         return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
 
     def _slab(self, c: Candidate, fr: _Frame) -> _Slab:
@@ -221,7 +217,8 @@ class GraspSearch:
     def _place_top(
         self, c: Candidate, fr: _Frame, slab: _Slab, where: str, notes: list[str]
     ) -> Evaluation | tuple[np.ndarray, np.ndarray, float, float, float, float]:
-        """A top grasp's (W, S within reach, w_lo, w_hi, front, d_tcp), or its rejection."""
+        """A top grasp's (W, S within reach, w_lo, w_hi, front, d_tcp), or its rejection.
+        The pinch depth places the fingertips; the TCP is half a pad behind them."""
         st = self.setup
         W, D, Z, S = slab
         local_top = gg.quantiles(Z, (0.99,))[0]
@@ -239,10 +236,10 @@ class GraspSearch:
                 f"{where}: too flat to pinch ({2 * depth_in * 1000:.0f} mm high)",
                 "flat",
             )
-        front, d_tcp = -local_top, -local_top + depth_in
+        front, d_tip = -local_top, -local_top + depth_in
         band = Z >= local_top - TOP_BAND_M
         top_w, top_z = W[band], Z[band]
-        reach = D <= d_tcp + 1e-9
+        reach = D <= d_tip + 1e-9
         W, S = W[reach], S[reach]
         if W.size < MIN_SLAB_POINTS:
             return Evaluation(c, False, f"{where}: too few points within finger reach", "points")
@@ -250,15 +247,15 @@ class GraspSearch:
             w_lo, w_hi = self._hidden_extent(W, top_w, top_z, c.R[:, 0])
         else:
             w_lo, w_hi = float(W.min()), float(W.max())
-        raised = gc.pad_limit(st, c.s, fr.S, fr.W, fr.D, (w_lo, w_hi), d_tcp)
+        raised = gc.pad_limit(st, c.s, fr.S, fr.W, fr.D, (w_lo, w_hi), d_tip)
         if raised is not None:  # the pads would land on a wider part below: pinch higher
             if raised - front < MIN_PINCH_M:
                 return Evaluation(
                     c, False, f"{where}: the pads would land on a wider part below", "self"
                 )
-            notes.append(f"pinched {(d_tcp - raised) * 1000:.0f} mm higher: pads clear")
-            d_tcp = raised
-        return W, S, w_lo, w_hi, front, d_tcp
+            notes.append(f"pinched {(d_tip - raised) * 1000:.0f} mm higher: pads clear")
+            d_tip = raised
+        return W, S, w_lo, w_hi, front, d_tip - st.tip_lead
 
     def _place_front(
         self, c: Candidate, W: np.ndarray, D: np.ndarray, notes: list[str]

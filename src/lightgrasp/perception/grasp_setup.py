@@ -22,8 +22,6 @@ SELF_MARGIN_M = 0.003  # the fingers' own volume, grown by this, must miss the o
 RELEASE_MARGIN_M = 0.008  # front grasps: the fully opened fingers, grown by this (the
 # finger links are thicker than the pads, the item may turn a few degrees in the hand),
 # must miss the object: they open there at the place and back off along the approach
-PAD_REACH_FRACTION = 0.5  # the pads are centred on the TCP: they reach half their length
-# beyond it along the approach (sim/mjcf_robot.py, and a 2F-85 TCP at the pad centre)
 MAX_TAPER = 0.45  # |d(width/2)/dS| over the pads: steeper contacts squeeze the item out
 PALM_DEPTH_M = 0.10  # gripper body length behind its front face, checked for collisions
 
@@ -75,6 +73,12 @@ class Setup:
     @property
     def max_width(self) -> float:
         return self.stroke - 2.0 * self.clearance
+
+    @property
+    def tip_lead(self) -> float:
+        """How far the fingertips lead the TCP along the approach (half a pad length,
+        :func:`lightgrasp.perception.grasp_geometry.pad_span`)."""
+        return gg.pad_span(self.fd)[1]
 
     @classmethod
     def build(
