@@ -147,3 +147,18 @@ def test_one_pad_model_the_boxes_span_half_a_pad_either_side_of_the_tcp():
     )
     for lo, hi in boxes:
         assert lo[2] == pytest.approx(-fd / 2 - m) and hi[2] == pytest.approx(fd / 2 + m)
+
+
+def test_front_grasp_checks_the_fingertips_half_a_pad_past_the_tcp():
+    """A card standing 4 mm behind a 30 mm deep product: the TCP goes to the product's
+    middle (15 mm in), so the fingertips reach 34 mm in and would hit the card beside
+    it. The old check ended the finger boxes at the TCP and sent this grasp."""
+    half_pad = GRIPPER.finger_depth_mm / 2000.0
+    body = Box((0.55, 0.0, Z0 + 0.075), (0.030, 0.040, 0.15))  # front face x = 0.535
+    card = Box((0.569, 0.0, Z0 + 0.07), (0.006, 0.12, 0.14))  # 34 .. 40 mm behind it
+    args, kw = _scene([(1, body), (2, card)], body.center)
+    g = plan_grasp(*args, **kw)
+    assert any(r.startswith("centroid (front") and "neighbouring" in r for r in g.rejected)
+    if abs(g.approach[2]) < 0.5:  # a front grasp further along: its tips stay off the card
+        tip = g.tcp2base[:3, 3] + half_pad * g.approach
+        assert tip[0] < 0.566 - 0.002
