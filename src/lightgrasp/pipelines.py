@@ -43,6 +43,8 @@ MODEL_FILES = {
     "one-stage": "yolo11n_grocery_seg_items.onnx",
     # one class, "object": any product on the board (class-agnostic picking by position)
     "object-detector": "yolo11n_grocery_det_objects.onnx",
+    # the crop segmenter trained on procedural products too (segments what it never saw)
+    "object-segmenter": "yolo11n_grocery_seg_objects.onnx",
 }
 
 #: Numeric precision -> suffix before ``.onnx`` of every model file of a pipeline
@@ -119,8 +121,8 @@ PIPELINES: dict[str, PipelineSpec] = {
         ),
         PipelineSpec(
             "two-stage-crop-objects",
-            "object detector (one class, any product) -> the crop segmenter: picking by "
-            "position (--target leftmost)",
+            "object detector (one class, any product) -> the class-agnostic crop segmenter: "
+            "picking by position (--target leftmost)",
             (
                 ModelRole(
                     "detector",
@@ -129,8 +131,12 @@ PIPELINES: dict[str, PipelineSpec] = {
                 ),
                 ModelRole(
                     "segmenter",
-                    (MODEL_FILES["crop-segmenter"], MODEL_FILES["segmenter"]),
-                    "class-agnostic YOLO11n-seg trained on box-prompt crops",
+                    (
+                        MODEL_FILES["object-segmenter"],
+                        MODEL_FILES["crop-segmenter"],
+                        MODEL_FILES["segmenter"],
+                    ),
+                    "YOLO11n-seg on box-prompt crops of catalogue and procedural products",
                 ),
             ),
             "lightgrasp.perception.agnostic:two_stage_crop_objects",

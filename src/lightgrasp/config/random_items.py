@@ -182,7 +182,7 @@ def random_catalogue(
     counts = level_counts(count, levels)
     rng = np.random.default_rng([int(seed), 15])
     items: dict[str, Any] = {}
-    families: dict[str, str] = {}
+    family_of_item: dict[str, str] = {}
     serial: dict[str, int] = {}
     for level in sorted(counts):
         row = _draw_level(rng, level, counts[level], row_length_m * 1000, min_gap_m * 1000, allowed)
@@ -190,7 +190,7 @@ def random_catalogue(
             serial[d.family] = serial.get(d.family, 0) + 1
             name = f"{d.family}_{serial[d.family]:02d}"
             items[name] = d.entry
-            families[name] = d.family
+            family_of_item[name] = d.family
     data = {"items": items}
     catalogue = item_catalogue_from_dict(data, source=f"random items (seed {seed})")
-    return RandomCatalogue(int(seed), data, catalogue, families)
+    return RandomCatalogue(int(seed), data, catalogue, family_of_item)

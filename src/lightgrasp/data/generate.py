@@ -177,7 +177,8 @@ def render_frame(job: tuple[GenerateOptions, int]) -> tuple[Any, float]:
     opts, index = job
     key = _renderer_key(opts, index)
     if opts.random_items:
-        drop_worker_cached(lambda k: k[:2] == key[:2] and k != key)  # one block at a time
+        # one block's renderer at a time: drop the previous block's
+        drop_worker_cached(lambda k: isinstance(k, tuple) and k[:2] == key[:2] and k != key)
     renderer = worker_cached(key, lambda: _make_renderer(opts, index), _close)
     t0 = time.perf_counter()
     sample = renderer.render(opts.split, index, opts.seed)
@@ -201,6 +202,33 @@ def _results(opts: GenerateOptions, todo: list[int]) -> Iterator[tuple[int, int,
 
 
 # ---------------------------------------------------------------------- driver
+def _run_stats(
+    opts: GenerateOptions,
+    n_requested: int,
+    n_todo: int,
+    labels: int,
+    wall: float,
+    per_frame: list[float],
+) -> dict[str, Any]:
+    """One run's entry in ``dataset.json``."""
+    return {
+        "split": opts.split,
+        "shard": str(opts.shard),
+        "frames_requested": n_requested,
+        "frames_rendered": n_todo,
+        "frames_skipped": n_requested - n_todo,
+        "labels": labels,
+        "wall_s": round(wall, 2),
+        "workers": opts.workers,
+        "executor": opts.executor_spec().describe(),
+        "s_per_frame_wall": round(wall / n_todo, 4) if n_todo else None,
+        "s_per_frame_process": round(sum(per_frame) / len(per_frame), 4) if per_frame else None,
+        "random_items": opts.random_items,
+        "random_block": opts.random_block if opts.random_items else None,
+        "families": list(opts.families) if opts.families else None,
+    }
+
+
 def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, Any]:
     """Render the missing frames of ``opts.shard`` of ``opts.split``; update the
     ``data.yaml`` files and ``dataset.json``; returns the run's statistics."""
@@ -230,22 +258,7 @@ def generate(opts: GenerateOptions, *, show_progress: bool = True) -> dict[str, 
     wall = time.perf_counter() - t0
     write_data_yamls(opts.out, class_names)
     counts = count_frames(opts.out)
-    stats = {
-        "split": opts.split,
-        "shard": str(opts.shard),
-        "frames_requested": len(indices),
-        "frames_rendered": len(todo),
-        "frames_skipped": len(indices) - len(todo),
-        "labels": labels,
-        "wall_s": round(wall, 2),
-        "workers": opts.workers,
-        "executor": opts.executor_spec().describe(),
-        "s_per_frame_wall": round(wall / len(todo), 4) if todo else None,
-        "s_per_frame_process": round(sum(per_frame) / len(per_frame), 4) if per_frame else None,
-        "random_items": opts.random_items,
-        "random_block": opts.random_block if opts.random_items else None,
-        "families": list(opts.families) if opts.families else None,
-    }
+    stats = _run_stats(opts, len(indices), len(todo), labels, wall, per_frame)
     runs = list(summary.get("runs", []))
     runs.append(stats)
     summary.update(

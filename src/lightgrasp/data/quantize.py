@@ -54,6 +54,7 @@ QUANTIZABLE = {
     "detector": "frames",
     "object-detector": "frames",
     "crop-segmenter": "crops",
+    "object-segmenter": "crops",
     "segmenter": "frames",
     "one-stage": "frames",
 }
