@@ -119,6 +119,20 @@ class AppearanceConfig:
     item_tint: Num = Field(ge=0.0, le=0.5, description="sigma of the per-item colour factor")
     scene_tint: Num = Field(ge=0.0, le=0.5, description="+- factor on the scene colours")
     shadow_prob: Prob
+    # Domain randomisation for a real camera (docs/dataset.md); every default is "off".
+    light_kelvin: Annotated[Pair, Items(1500.0, 20000.0)] = Field(
+        (6500.0, 6500.0), description="colour temperature of the lights, kelvin (6500 = white)"
+    )
+    gloss_prob: Prob = Field(0.0, description="an item's label material gets a random gloss")
+    specular: Annotated[Pair, Items(0.0, 1.0)] = Field((0.2, 0.2), description="glossy labels")
+    shininess: Annotated[Pair, Items(0.0, 1.0)] = Field((0.3, 0.3), description="glossy labels")
+    reflectance: Annotated[Pair, Items(0.0, 1.0)] = Field(
+        (0.0, 0.0), description="glossy labels (mirror-like fraction)"
+    )
+    background_prob: Prob = Field(0.0, description="the floor gets a random label texture")
+    distractor_label_prob: Prob = Field(
+        0.0, description="a distractor part gets a random label texture"
+    )
 
 
 @config_model
@@ -127,6 +141,26 @@ class SensorConfig:
     noise_sigma: Annotated[Pair, Items(0.0, 50.0)] = Field(description="RGB noise (0-255)")
     blur_prob: Prob
     blur_sigma: Annotated[Pair, Items(0.05, 5.0)]
+    # Camera effects (lightgrasp.data.style); every default is "off" (today's frames).
+    motion_blur_prob: Prob = Field(0.0, description="a linear motion-blur kernel")
+    motion_blur_px: Annotated[Pair, Items(1.0, 64.0)] = Field(
+        (3.0, 7.0), description="kernel length, pixels (at a uniform random angle)"
+    )
+    exposure_ev: Annotated[Pair, Items(-4.0, 4.0)] = Field(
+        (0.0, 0.0), description="exposure gain 2**ev, then clipping at 255 (stops)"
+    )
+    white_balance: Annotated[Pair, Items(0.0, 0.9)] = Field(
+        (0.0, 0.0), description="|gain error| of the R and B channels, random sign (fraction)"
+    )
+    jpeg_prob: Prob = Field(0.0, description="JPEG-compress the frame in memory")
+    jpeg_quality: Annotated[Pair, Items(5.0, 100.0)] = Field(
+        (90.0, 95.0), description="JPEG quality range (cv2 IMWRITE_JPEG_QUALITY)"
+    )
+    depth_edge_px: Int = Field(0, ge=0, le=10, description="grow depth-edge holes (pixels)")
+    depth_dark_luma: Num = Field(40.0, ge=0.0, le=255.0, description="'dark' below (0-255)")
+    depth_dark_dropout: Prob = Field(0.0, description="holes on dark pixels (stereo)")
+    depth_bright_luma: Num = Field(245.0, ge=0.0, le=255.0, description="'glossy' above")
+    depth_bright_dropout: Prob = Field(0.0, description="holes on saturated highlights")
 
 
 @config_model

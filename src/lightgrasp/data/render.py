@@ -39,6 +39,15 @@ from lightgrasp.data.config import DatasetConfig, ViewJitter
 from lightgrasp.data.labels import ObjectLabel, keep_label, mask_box, mask_polygon
 from lightgrasp.data.randomize import AppearanceDraw, AppearanceState, SensorDraw, sensor_noise
 from lightgrasp.data.seeds import frame_seed
+from lightgrasp.data.style import (
+    CameraDraw,
+    StyleDraw,
+    StyleState,
+    camera_before_noise,
+    depth_holes,
+    draw_camera,
+    jpeg_roundtrip,
+)
 from lightgrasp.errors import LightgraspError
 
 PARK_X = -30.0
@@ -115,9 +124,20 @@ class FrameRenderer:
             scene_geoms=scene_geoms,
             scene_materials=np.array([m.material("floor_mat").id], dtype=np.int64),
         )
+        self.style = self._style_state(m, objects)
         self._geom_group = m.geom_group.copy()
         self._cam_fovy = m.cam_fovy.copy()
         self._open_iso_renderer()
+
+    def _style_state(self, m: Any, objects: dict[str, np.ndarray]) -> StyleState:
+        """The label materials of the catalogue items, the floor, the distractor geoms."""
+        mats = m.geom_matid[np.concatenate([objects[n] for n in self.class_names])]
+        return StyleState(
+            m,
+            item_materials=mats[mats >= 0],
+            floor_material=m.material("floor_mat").id,
+            distractor_geoms={n: objects[n] for n in self.cfg.distractors.names()},
+        )
 
     def _parked_world(self, robot_cfg: RobotConfig, world_cfg: WorldConfig) -> Any:
         """One world holding every catalogue item and distractor, parked behind the robot."""
@@ -172,6 +192,9 @@ class FrameRenderer:
         )
         self._place(comp)
         look = self.appearance.apply(rng, self.cfg.appearance)
+        style_rng = np.random.default_rng([fseed, 2])  # lightgrasp.data.style
+        style = self.style.apply(style_rng, self.cfg.appearance)
+        cam = draw_camera(style_rng, self.cfg.sensor)
         self.world.camera.shadows = look.shadows
         view, side, base, q, target = self._view(rng, comp)
         w = self.world
@@ -183,12 +206,14 @@ class FrameRenderer:
         w.camera.render(side)
         rgb, depth, ids = w.camera.render(side)
         labels, instances, skipped = self._labels(ids, side)
-        noisy, sensor = sensor_noise(rgb, rng, self.cfg.sensor)
+        noisy, sensor = sensor_noise(camera_before_noise(rgb, cam), rng, self.cfg.sensor)
+        noisy = jpeg_roundtrip(noisy, cam.jpeg_quality)
         depth_out = None
         if self.with_depth:
             from lightgrasp.sim import DepthNoise
 
             depth_out = DepthNoise(seed=fseed).apply(depth, 0)
+            depth_out = depth_holes(depth_out, rgb, style_rng, self.cfg.sensor)
         noisy, instances, depth_out = self._resize(noisy, instances, depth_out)
         meta = {
             "split": split,
@@ -206,6 +231,7 @@ class FrameRenderer:
             "labels": _labels_meta(labels),
             "skipped": skipped,
             **_look_meta(look, sensor),
+            **_style_meta(style, cam),
             "size": list(self.out_size),
         }
         return FrameSample(split, index, seed, noisy, instances, labels, meta, depth_out)
@@ -419,4 +445,21 @@ def _look_meta(look: AppearanceDraw, sensor: SensorDraw) -> dict[str, Any]:
             "noise_sigma": round(sensor.noise_sigma, 4),
             "blur_sigma": round(sensor.blur_sigma, 4),
         },
+    }
+
+
+def _style_meta(style: StyleDraw, cam: CameraDraw) -> dict[str, Any]:
+    """The frame's real-camera style draws (lightgrasp.data.style)."""
+    return {
+        "style": {
+            "light_kelvin": style.light_kelvin,
+            "glossy_materials": style.glossy,
+            "background_texture": style.background,
+            "distractor_labels": style.distractor_labels,
+            "motion_blur_px": cam.motion_px,
+            "motion_angle_deg": cam.motion_angle_deg,
+            "exposure_gain": cam.exposure_gain,
+            "white_balance": list(cam.white_balance),
+            "jpeg_quality": cam.jpeg_quality,
+        }
     }
