@@ -164,20 +164,21 @@ def draw_camera(rng: np.random.Generator, cfg: SensorConfig) -> CameraDraw:
 
 def motion_kernel(length_px: float, angle_deg: float) -> np.ndarray:
     """A normalised line kernel ``length_px`` long at ``angle_deg`` (image x to the right,
-    y down), anti-aliased by drawing it 8x larger and shrinking it."""
-    import cv2
-
+    y down): points along the line, splatted bilinearly (sub-pixel lengths and angles)."""
     size = int(math.ceil(length_px)) | 1
-    big = 8 * size
-    c = (big - 1) / 2.0
-    dx = 0.5 * 8 * length_px * math.cos(math.radians(angle_deg))
-    dy = 0.5 * 8 * length_px * math.sin(math.radians(angle_deg))
-    k = np.zeros((big, big), np.float32)
-    p0 = (int(round(c - dx)), int(round(c - dy)))
-    p1 = (int(round(c + dx)), int(round(c + dy)))
-    cv2.line(k, p0, p1, 1.0, thickness=8)
-    k = cv2.resize(k, (size, size), interpolation=cv2.INTER_AREA)
-    return k / max(float(k.sum()), 1e-9)
+    c = (size - 1) / 2.0
+    t = np.linspace(-0.5 * (length_px - 1.0), 0.5 * (length_px - 1.0), 8 * size + 1)
+    x = c + t * math.cos(math.radians(angle_deg))
+    y = c + t * math.sin(math.radians(angle_deg))
+    k = np.zeros((size + 1, size + 1), np.float64)
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = x - x0, y - y0
+    np.add.at(k, (y0, x0), (1 - fx) * (1 - fy))
+    np.add.at(k, (y0, x0 + 1), fx * (1 - fy))
+    np.add.at(k, (y0 + 1, x0), (1 - fx) * fy)
+    np.add.at(k, (y0 + 1, x0 + 1), fx * fy)
+    k = k[:size, :size]
+    return (k / max(float(k.sum()), 1e-12)).astype(np.float32)
 
 
 def camera_before_noise(rgb: np.ndarray, draw: CameraDraw) -> np.ndarray:
