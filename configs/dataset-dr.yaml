@@ -47,6 +47,7 @@ appearance:
   shininess: [0.1, 0.7]       # MuJoCo material shininess (0-1)
   reflectance: [0.0, 0.15]    # MuJoCo material reflectance (0-1)
   background_prob: 0.3        # the floor gets a random label texture
+  shelf_texture_prob: 0.2   # the shelf (boards, sides, back) gets a random label texture
   distractor_label_prob: 0.4  # a distractor part gets a random label texture
 
 sensor:

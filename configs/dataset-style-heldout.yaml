@@ -40,7 +40,7 @@ appearance:
   # measures generalisation to an unseen camera / shop, not interpolation.
   light_diffuse: [0.5, 1.6]   # same as dataset-dr (intensity is covered by exposure below)
   light_dir: 0.6              # > 0.35 (dr) / 0.25 (default): light from steeper sides
-  headlight: [0.4, 0.6]       # < 0.6 (dr) / 0.7 (default): a darker room
+  headlight: [0.5, 0.6]       # <= 0.6 (dr) / < 0.7 (default): a darker room
   item_tint: 0.07             # same (item identity: the classes must stay recognisable)
   scene_tint: 0.25            # > 0.15 (dr) / 0.10: stronger scene colour shifts
   shadow_prob: 1.0            # shadows always on (training: 0 / 50 %)
@@ -50,6 +50,7 @@ appearance:
   shininess: [0.8, 1.0]       # > 0.7, the training maximum
   reflectance: [0.2, 0.35]    # > 0.15, the training maximum
   background_prob: 0.6        # textured floors more often than the training 30 %
+  shelf_texture_prob: 0.5   # more often than the training 20 %
   distractor_label_prob: 0.8  # more label-like clutter than the training 40 %
 
 sensor:
@@ -59,7 +60,7 @@ sensor:
   blur_sigma: [0.3, 1.0]
   motion_blur_prob: 1.0       # always (training 0 / 30 %)
   motion_blur_px: [9, 14]     # > 7 px, the training maximum
-  exposure_ev: [-1.4, -0.8]   # under-exposed: below the training -0.6 EV
+  exposure_ev: [-1.2, -0.8]   # under-exposed: below the training -0.6 EV
   white_balance: [0.12, 0.2]  # |R, B gain error| above the training 0.08
   jpeg_prob: 1.0
   jpeg_quality: [25, 50]      # below 60, the lowest training quality

@@ -170,3 +170,72 @@ def test_styled_frames_are_deterministic_and_reset_the_model(renderer) -> None:
     assert style["glossy_materials"] > 0
     renderer.style.reset()
     assert np.array_equal(m.mat_specular, spec0)
+
+
+_XML = """<mujoco><asset>
+<texture name="a" type="2d" builtin="checker" width="8" height="8"/>
+<texture name="b" type="2d" builtin="flat" width="8" height="8" rgb1="1 0 0"/>
+<texture name="f" type="2d" builtin="checker" width="8" height="8"/>
+<material name="ma" texture="a"/><material name="mb" texture="b"/>
+<material name="floor_mat" texture="f"/></asset>
+<worldbody><light dir="0 0 -1" diffuse="0.5 0.5 0.5"/>
+<geom name="floor" type="plane" size="1 1 0.1" material="floor_mat"/>
+<geom name="ia" type="box" size="1 1 1" material="ma"/>
+<geom name="ib" type="box" size="1 1 1" material="mb"/>
+<geom name="d0" type="box" size="1 1 1"/><geom name="shelf_back" type="box" size="1 1 1"/>
+</worldbody></mujoco>"""
+
+
+def _style_state():
+    import mujoco
+
+    from lightgrasp.data.style import StyleState
+
+    m = mujoco.MjModel.from_xml_string(_XML)
+    state = StyleState(
+        m,
+        item_materials=[0, 1],
+        floor_material=2,
+        distractor_geoms={"d": np.array([3])},
+        shelf_geoms=[4],
+    )
+    return m, state
+
+
+def _arrays(m) -> list[np.ndarray]:
+    return [
+        a.copy()
+        for a in (
+            m.mat_specular,
+            m.mat_shininess,
+            m.mat_reflectance,
+            m.mat_texid,
+            m.geom_matid,
+            m.light_diffuse,
+        )
+    ]
+
+
+def test_style_state_off_is_identity_and_on_is_in_range() -> None:
+    m, state = _style_state()
+    before = _arrays(m)
+    draw = state.apply(np.random.default_rng(1), DEFAULT.appearance)
+    assert all(np.array_equal(a, b) for a, b in zip(before, _arrays(m), strict=True))
+    assert (draw.glossy, draw.background, draw.distractor_labels) == (0, -1, 0)
+    assert draw.shelf_material == -1
+    on = dataclasses.replace(
+        HELD.appearance,
+        gloss_prob=1.0,
+        background_prob=1.0,
+        distractor_label_prob=1.0,
+        shelf_texture_prob=1.0,
+    )
+    draw = state.apply(np.random.default_rng(1), on)
+    assert draw.glossy == 2 and draw.distractor_labels == 1
+    assert np.all((m.mat_specular[:2] >= on.specular[0]) & (m.mat_specular[:2] <= on.specular[1]))
+    assert m.mat_texid[2, 1] in (0, 1) and m.geom_matid[3] in (0, 1) and m.geom_matid[4] in (0, 1)
+    assert m.light_diffuse[0, 0] > m.light_diffuse[0, 2]  # warm light: less blue
+    again = state.apply(np.random.default_rng(1), on)
+    assert again == draw
+    state.reset()  # the lights are AppearanceState's to reset (it runs first every frame)
+    assert all(np.array_equal(a, b) for a, b in zip(before[:5], _arrays(m)[:5], strict=True))

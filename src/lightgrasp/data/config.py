@@ -130,6 +130,9 @@ class AppearanceConfig:
         (0.0, 0.0), description="glossy labels (mirror-like fraction)"
     )
     background_prob: Prob = Field(0.0, description="the floor gets a random label texture")
+    shelf_texture_prob: Prob = Field(
+        0.0, description="the shelf (boards, sides, back) gets a random label texture"
+    )
     distractor_label_prob: Prob = Field(
         0.0, description="a distractor part gets a random label texture"
     )

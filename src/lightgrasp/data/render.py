@@ -137,6 +137,7 @@ class FrameRenderer:
             item_materials=mats[mats >= 0],
             floor_material=m.material("floor_mat").id,
             distractor_geoms={n: objects[n] for n in self.cfg.distractors.names()},
+            shelf_geoms=[i for i in range(m.ngeom) if m.geom(i).name.startswith("shelf_")],
         )
 
     def _parked_world(self, robot_cfg: RobotConfig, world_cfg: WorldConfig) -> Any:
@@ -456,6 +457,7 @@ def _style_meta(style: StyleDraw, cam: CameraDraw) -> dict[str, Any]:
             "glossy_materials": style.glossy,
             "background_texture": style.background,
             "distractor_labels": style.distractor_labels,
+            "shelf_material": style.shelf_material,
             "motion_blur_px": cam.motion_px,
             "motion_angle_deg": cam.motion_angle_deg,
             "exposure_gain": cam.exposure_gain,

@@ -8,7 +8,8 @@ these effects existed.
 
 - :class:`StyleState` (model side): colour temperature of the lights, glossy label
   materials (specular / shininess / reflectance), a random label texture on the floor
-  (background) and on distractor parts.
+  (background), on the shelf (boards, sides and back: the "wall" behind the items) and
+  on distractor parts.
 - :func:`camera_before_noise` (optics and exposure): linear motion blur at a random
   angle, exposure gain ``2**ev`` with clipping, white-balance error of R and B.
 - :func:`jpeg_roundtrip` after the sensor noise; :func:`depth_holes` for ZED-like holes
@@ -58,6 +59,7 @@ class StyleDraw:
     glossy: int  # item materials made glossy
     background: int  # texture id on the floor, -1: unchanged
     distractor_labels: int  # distractor parts given a label texture
+    shelf_material: int = -1  # label material on the shelf (boards, sides, back), -1: none
 
 
 class StyleState:
@@ -74,6 +76,7 @@ class StyleState:
         item_materials: Sequence[int],
         floor_material: int,
         distractor_geoms: Mapping[str, np.ndarray],
+        shelf_geoms: Sequence[int] = (),
     ) -> None:
         self.model = model
         self.items = np.asarray(sorted(set(int(i) for i in item_materials)), dtype=np.int64)
@@ -82,6 +85,7 @@ class StyleState:
         self.specular = model.mat_specular.copy()
         self.shininess = model.mat_shininess.copy()
         self.reflectance = model.mat_reflectance.copy()
+        self.shelf = np.asarray(shelf_geoms, dtype=np.int64)
         self.texid = model.mat_texid.copy()
         self.geom_matid = model.geom_matid.copy()
 
@@ -105,6 +109,7 @@ class StyleState:
         bg_u, bg_pick = rng.random(), int(rng.integers(0, max(n, 1)))
         n_d = sum(len(g) for g in self.distractors.values())
         d_u, d_pick = rng.random(n_d), rng.integers(0, max(n, 1), size=n_d)
+        shelf_u, shelf_pick = rng.random(), int(rng.integers(0, max(n, 1)))
         if cfg.light_kelvin != (6500.0, 6500.0):
             rgb = kelvin_rgb(kelvin)
             m.light_diffuse[:] = np.clip(m.light_diffuse * rgb, 0.0, 1.0)
@@ -124,7 +129,11 @@ class StyleState:
             on = d_u < cfg.distractor_label_prob
             m.geom_matid[geoms[on]] = self.items[d_pick[on]]
             labelled = int(np.count_nonzero(on))
-        return StyleDraw(round(kelvin, 1), int(len(glossy)), background, labelled)
+        shelf = -1
+        if n and len(self.shelf) and shelf_u < cfg.shelf_texture_prob:
+            shelf = int(self.items[shelf_pick])
+            m.geom_matid[self.shelf] = shelf  # the shelf's (tinted) colour multiplies it
+        return StyleDraw(round(kelvin, 1), int(len(glossy)), background, labelled, shelf)
 
 
 def _gloss(cfg: AppearanceConfig) -> tuple[tuple[float, float], ...]:
