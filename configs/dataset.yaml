@@ -38,7 +38,7 @@ appearance:
   headlight: [0.7, 1.3]       # factor on the headlight ambient and diffuse
   item_tint: 0.07             # sigma of the per-item, per-channel colour factor
   scene_tint: 0.10            # +- uniform factor on shelf, floor and table colours
-  shadow_prob: 0.0            # shadows cost ~1.4x render time (docs/dataset.md); the task renders none
+  shadow_prob: 0.0            # shadows cost ~1.5x render time (docs/dataset.md); the task renders none
 
 sensor:
   brightness: 0.2             # +- 20 % (the paper's augmentation)
