@@ -56,7 +56,7 @@ sensor:
   blur_prob: 0.25
   blur_sigma: [0.3, 1.0]
   motion_blur_prob: 0.3       # linear kernel at a uniform random angle
-  motion_blur_px: [2, 7]      # kernel length (pixels of the 1344x768 render)
+  motion_blur_px: [2, 7]      # kernel length (pixels of the 672x376 frame)
   exposure_ev: [-0.6, 0.6]    # gain 2**ev then clipping at 255 (stops)
   white_balance: [0.0, 0.08]  # |R and B gain error| (fraction), random sign
   jpeg_prob: 0.5
