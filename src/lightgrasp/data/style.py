@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from lightgrasp.data.config import AppearanceConfig, SensorConfig
+from lightgrasp.errors import LightgraspError
 
 _RGB_ROLE = 1  # mjtTextureRole.mjTEXROLE_RGB
 
@@ -214,9 +215,10 @@ def jpeg_roundtrip(rgb: np.ndarray, quality: int) -> np.ndarray:
     import cv2
 
     ok, buf = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
-    if not ok:  # pragma: no cover - cv2 failure
-        raise RuntimeError("JPEG encoding failed")
-    return np.ascontiguousarray(cv2.imdecode(buf, cv2.IMREAD_COLOR)[:, :, ::-1])
+    decoded = cv2.imdecode(buf, cv2.IMREAD_COLOR) if ok else None
+    if decoded is None:  # pragma: no cover - cv2 failure
+        raise LightgraspError(f"JPEG round trip failed (quality {quality})")
+    return np.ascontiguousarray(decoded[:, :, ::-1])
 
 
 def depth_holes(
