@@ -287,6 +287,7 @@ def evaluate_boxes(
 
     passes = _detector_passes(detector_path, zoom_size, iou, threads)
     native = passes["native"]
+    agnostic = len(native.class_names) == 1  # a one-class detector: every label is "object"
     acc: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {k: [] for k in passes}
     if "zoom" in passes:
         acc["two-scale"] = []
@@ -295,7 +296,7 @@ def evaluate_boxes(
     for i, stem in enumerate(stems):
         rgb, inst, meta = load_frame(data, split, stem)
         gb, gc = gt_boxes(inst, meta)
-        if len(native.class_names) == 1:  # a class-agnostic detector: every label is "object"
+        if agnostic:
             gc = np.zeros_like(gc)
         gts.append(gc)
         outs = {k: m(rgb) for k, m in passes.items()}
