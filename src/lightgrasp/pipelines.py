@@ -24,6 +24,7 @@ __all__ = [
     "DEFAULT_PIPELINE",
     "MODEL_FILES",
     "OBJECTS_PIPELINE",
+    "PAPER_INPUT_HW",
     "PIPELINES",
     "PRECISIONS",
     "ModelRole",
@@ -45,6 +46,8 @@ MODEL_FILES = {
     "object-detector": "yolo11n_grocery_det_objects.onnx",
     # the crop segmenter trained on procedural products too (segments what it never saw)
     "object-segmenter": "yolo11n_grocery_seg_objects.onnx",
+    # the paper's segmenter size: a YOLOv8s-seg (FastSAM-s's architecture) on whole frames
+    "paper-segmenter": "yolov8s_grocery_seg_paper.onnx",
 }
 
 #: Numeric precision -> suffix before ``.onnx`` of every model file of a pipeline
@@ -52,6 +55,11 @@ MODEL_FILES = {
 PRECISIONS = {"fp32": "", "int8": "_int8"}
 
 ROLE_NAMES = ("detector", "segmenter", "one-stage")
+
+PAPER_INPUT_HW = (384, 640)
+"""The paper's input size: the 672x376 frame at 640 on its long side, letterboxed as
+Ultralytics' own inference does (stride-32 padding rather than the 640x640 square: the
+cheaper of the two, so the comparison does not inflate the paper's cost)."""
 
 
 @dataclass(frozen=True)
@@ -62,6 +70,7 @@ class ModelRole:
     role: str
     files: tuple[str, ...]
     description: str
+    input_hw: tuple[int, int] | None = None  # the size the builder runs it at (None: its own)
 
     def __post_init__(self) -> None:
         if self.role not in ROLE_NAMES:
@@ -166,6 +175,26 @@ PIPELINES: dict[str, PipelineSpec] = {
             ),
             f"{_BUILDERS}:one_stage",
             promptable=False,
+        ),
+        PipelineSpec(
+            "paper",
+            "the paper's sizes: YOLO11n at 640 -> a FastSAM-s-sized segmenter at 640 on the "
+            "whole frame -> FastSAM's box-prompt choice; no crops, no zoom pass",
+            (
+                ModelRole(
+                    "detector",
+                    (MODEL_FILES["detector"],),
+                    "YOLO11n detect over the item classes, run at 640",
+                    PAPER_INPUT_HW,
+                ),
+                ModelRole(
+                    "segmenter",
+                    (MODEL_FILES["paper-segmenter"],),
+                    "class-agnostic YOLOv8s-seg (FastSAM-s's architecture) on whole frames, "
+                    "exported at 384x640",
+                ),
+            ),
+            f"{_BUILDERS}:paper",
         ),
         PipelineSpec(
             "detector+fallback",

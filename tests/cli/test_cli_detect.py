@@ -280,3 +280,50 @@ def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
         == 0
     )
     assert "outside the networks" in capsys.readouterr().out
+
+
+@pytest.fixture()
+def paper_models(models, tmp_path) -> Path:
+    """The tiny models with a dynamic detector (the paper runs it at 384x640) and the tiny
+    segmenter as the paper's whole-frame one."""
+    d = tmp_path / "paper-models"
+    shutil.copytree(models, d)
+    shutil.copy(FIX / "tiny_detector_dynamic.onnx", d / MODEL_FILES["detector"])
+    shutil.copy(FIX / "tiny_segmenter.onnx", d / MODEL_FILES["paper-segmenter"])
+    return d
+
+
+def test_perf_compare_times_both_on_the_same_frames(paper_models, monkeypatch, capsys) -> None:
+    """--compare paper,two-stage-crop: both pipelines timed in one run, interleaved, on
+    the same frames; the paper's detector ran at 384x640 on the whole frame (no crop,
+    no zoom), ours at its own size; the ratio is of the medians."""
+    one = _sample_frames()
+    frames = {k: np.concatenate([v, v]) for k, v in one.items()}
+    frames["arm2world"] = np.stack([np.eye(4), np.eye(4)])
+    frames["far_index"] = np.array([-1, 0])
+    monkeypatch.setattr(perf, "load_frames", lambda seed, cache=None: frames)
+    argv = ["perf", "--models", str(paper_models), "--precision", "fp32", "--frames", "4",
+            "--warmup", "0", "--threads", "1", "--compare", "paper,two-stage-crop"]  # fmt: skip
+    assert main([*argv, "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    paper, ours = r["pipelines"]
+    assert (paper["pipeline"], ours["pipeline"]) == ("paper", "two-stage-crop")
+    assert paper["models"]["detector"]["input_hw"] == [384, 640]
+    assert ours["models"]["detector"]["input_hw"] == [192, 320]
+    assert {run["passes"] for run in paper["runs"]} == {"full"}  # never a crop or a zoom
+    assert "crop+full" in {run["passes"] for run in ours["runs"]}  # ours: the near crop
+    assert [run["frame"] for run in paper["runs"]] == [run["frame"] for run in ours["runs"]]
+    q = r["ratios"]["paper / two-stage-crop"]
+    assert q["total_median"] == pytest.approx(
+        paper["total"]["median_ms"] / ours["total"]["median_ms"], abs=0.01
+    )
+    assert main(argv) == 0
+    assert "paper / two-stage-crop: total median" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("value", "match"),
+    [("paper", "two or more"), ("paper,paper", "distinct"), ("paper,nope", "unknown pipeline")],
+)
+def test_perf_compare_bad_names_exit_2(value, match, models, capsys) -> None:
+    _exit2(["perf", "--models", str(models), "--compare", value], match, capsys)

@@ -78,3 +78,21 @@ def test_bad_input_exits_2_with_one_line(
 def test_bare_models_prints_help(capsys: pytest.CaptureFixture) -> None:
     assert main(["models"]) == 2
     assert "flops" in capsys.readouterr().out
+
+
+def test_flops_of_the_paper_pipeline_at_its_fixed_640(
+    models: Path, capsys: pytest.CaptureFixture
+) -> None:
+    """The paper's detector is counted at 384x640 (its registry size, not the file's own
+    192x320) and never with a zoom pass."""
+    shutil.copy(FIX / "tiny_segmenter.onnx", models / MODEL_FILES["paper-segmenter"])
+    argv = ["models", "flops", "--pipeline", "paper", "--models", str(models), "--json"]
+    assert main(argv) == 0
+    (report,) = json.loads(capsys.readouterr().out)
+    stages = {s["stage"]: s for s in report["stages"]}
+    assert list(stages) == ["detector", "segmenter"]
+    assert stages["detector"]["input_hw"] == [384, 640]
+    det = model_flops(models / MODEL_FILES["detector"], (384, 640)).gflops
+    assert stages["detector"]["gflops"] == pytest.approx(det)
+    assert det > 3.5 * model_flops(models / MODEL_FILES["detector"]).gflops  # 4x the pixels
+    assert report["frame_with_zoom"] is None

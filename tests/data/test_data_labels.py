@@ -183,6 +183,17 @@ def test_data_yaml_resolution(tmp_path) -> None:
     assert resolve_data_yaml(tmp_path / "seg" / "data.yaml", "det").name == "data.yaml"
     with pytest.raises(InputError):
         resolve_data_yaml(tmp_path, "det")
+    # the paper's segmenter trains on the whole-frame label set
+    assert resolve_data_yaml(tmp_path, "seg-paper") == tmp_path / "seg" / "data.yaml"
+
+
+def test_architecture_of_each_model_kind() -> None:
+    from lightgrasp.data.training import MODEL_YAMLS, architecture_name, label_set
+
+    assert architecture_name("seg-paper") == "YOLOv8s"  # FastSAM-s's architecture
+    assert MODEL_YAMLS["seg-paper"] == "yolov8s-seg.yaml"
+    assert {architecture_name(k) for k in MODEL_YAMLS if k != "seg-paper"} == {"YOLO11n"}
+    assert label_set("seg-paper") == "seg" and label_set("seg-crops") == "seg-crops"
 
 
 def test_pretrained_arg_keeps_weights_of_a_new_run(tmp_path) -> None:

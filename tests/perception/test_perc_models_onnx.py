@@ -38,8 +38,18 @@ def models_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
         ("object-detector", DET),  # the class-agnostic pipeline's stand-in
         ("segmenter", SEG),
         ("one-stage", SEG16),
+        ("paper-segmenter", SEG),
     ):
         shutil.copy(src, d / MODEL_FILES[role])
+    return d
+
+
+@pytest.fixture(scope="module")
+def paper_dir(models_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The paper's pipeline runs its detector at 384x640: a dynamic-shape one."""
+    d = tmp_path_factory.mktemp("paper-models")
+    shutil.copytree(models_dir, d, dirs_exist_ok=True)
+    shutil.copy(DET.with_name("tiny_detector_dynamic.onnx"), d / MODEL_FILES["detector"])
     return d
 
 
@@ -116,10 +126,12 @@ def test_require_models_names_the_missing_file(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("pipeline", PIPELINES)
-def test_pipelines_run_with_random_weights(models_dir: Path, pipeline: str) -> None:
-    pipe = PerceptionPipeline.from_config(
-        PipelineConfig(pipeline=pipeline, models_dir=models_dir, threads=1)
-    )
+def test_pipelines_run_with_random_weights(
+    models_dir: Path, paper_dir: Path, pipeline: str
+) -> None:
+    d = paper_dir if pipeline == "paper" else models_dir
+    cfg = PipelineConfig(pipeline=pipeline, models_dir=d, threads=1)
+    pipe = PerceptionPipeline.from_config(cfg)
     depth = np.full(RGB.shape[:2], 0.8, np.float32)
     item = "water_bottle" if "water_bottle" in pipe.class_names else pipe.class_names[0]
     res = pipe.run(RGB, item, depth=depth)
@@ -196,3 +208,18 @@ def test_decoding_matches_ultralytics() -> None:
             inter = (masks & dets.masks).sum((1, 2))
             union = (masks | dets.masks).sum((1, 2))
             assert np.all(inter / union > 0.995)
+
+
+def test_paper_pipeline_runs_the_whole_frame_at_640_whatever_the_hints(paper_dir: Path) -> None:
+    """The paper's configuration: its detector at 384x640 and one whole-frame pass per
+    view; the near view's expected box and the far view's search box are ignored."""
+    pipe = PerceptionPipeline.from_config(
+        PipelineConfig(pipeline="paper", models_dir=paper_dir, threads=1)
+    )
+    assert pipe.detector is not None and tuple(pipe.detector.input_size) == (384, 640)
+    assert pipe.detector_zoom is None and not pipe.crops
+    depth = np.full(RGB.shape[:2], 0.8, np.float32)
+    box = (100.0, 100.0, 160.0, 200.0)
+    for hint in ({"expected_box": box}, {"search_box": box}, {}):
+        res = pipe.run(RGB, pipe.class_names[0], depth=depth, **hint)
+        assert res.passes == ("full",) and res.detect_region is None

@@ -128,6 +128,7 @@ def models_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
         ("object-detector", "tiny_detector_dynamic"),  # class-agnostic stand-in
         ("crop-segmenter", "tiny_segmenter"),
         ("one-stage", "tiny_segmenter_items"),
+        ("paper-segmenter", "tiny_segmenter"),
     ):
         shutil.copy(FIX / f"{stem}.onnx", d / MODEL_FILES[role])
     return d

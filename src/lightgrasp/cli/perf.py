@@ -87,6 +87,11 @@ def register(subparsers: Any) -> None:
         help="every view on the whole frame, + the zoom pass on a miss (no expected box "
         "from the far view, no board crop)",
     )  # fmt: skip
+    p.add_argument(
+        "--compare", metavar="A,B",
+        help="time these pipelines on the same frames in one process, interleaved, and "
+        "print each one's medians over the last one's (e.g. paper,two-stage-crop)",
+    )  # fmt: skip
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
 
@@ -178,63 +183,178 @@ def _time_frame(
 
 
 def measure(args: argparse.Namespace) -> dict[str, Any]:
-    from importlib import metadata
-
-    from lightgrasp.bench.hardware import hardware_report
-    from lightgrasp.config import load_robot_config
-    from lightgrasp.config.task import load_task_config
-    from lightgrasp.perception.pipeline import PerceptionPipeline
-    from lightgrasp.perception.settings import pipeline_config
-
+    """``--pipeline``'s figures; with ``--compare``, each named pipeline's and their ratio."""
     if args.frames < 1 or args.warmup < 0 or args.threads < 1:
         raise InputError("--frames and --threads must be >= 1, --warmup >= 0")
-    robot = load_robot_config()
-    cfg = pipeline_config(
-        load_task_config(), robot, pipeline=args.pipeline, models_dir=args.models,
-        threads=args.threads, precision=args.precision,
-    )  # fmt: skip
-    pipe = PerceptionPipeline.from_config(cfg)
+    names = _compare_names(args.compare) if args.compare else [args.pipeline]
+    pipes, cfgs, robot = _open_pipelines(args, names)
     frames = frames_from(load_frames(args.seed, args.cache))
-    far_gt, space = 0, None
-    if not args.no_crop:
-        far_conf = load_task_config().perception.far_detector_confidence
-        space = _board_space()
-        far_gt = far_estimates(pipe, frames, robot, far_conf, space)
+    space = None if args.no_crop else _board_space()
+    jobs = [_Job(n, pipes[n], *_job_frames(pipes[n], frames, robot, space)) for n in names]
     # the models, sessions and frames are long-lived: out of the collector's scans, so a
     # collection during a timed run walks only what the run itself allocates
     gc.collect()
     gc.freeze()
     try:
-        per, totals, non_net, counts, runs = _time_frames(
-            pipe, frames, robot, args.warmup, args.frames, space
-        )
+        _time_frames(jobs, robot, args.warmup, args.frames)
     finally:
         gc.unfreeze()
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    stages = {k: _stats(v) for k, v in per.items() if any(v)}
-    total, rest = _stats(totals), _stats(non_net)
+    results = [_summary(j, cfgs[j.name], args, frames, rss_mb) for j in jobs]
+    if not args.compare:
+        return results[0]
+    return {"compare": names, "pipelines": results, "ratios": _ratios(results),
+            "frames": args.frames, "machine": results[0]["machine"]}  # fmt: skip
+
+
+def _compare_names(text: str) -> list[str]:
+    """``--compare A,B[,...]``: two or more distinct registered pipelines."""
+    from lightgrasp.pipelines import check_pipeline
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if len(names) < 2 or len(set(names)) != len(names):
+        raise InputError(f"--compare needs two or more distinct pipelines A,B, got {text!r}")
+    for n in names:
+        check_pipeline(n)
+    return names
+
+
+def _open_pipelines(
+    args: argparse.Namespace, names: list[str]
+) -> tuple[dict[str, Any], dict[str, Any], Any]:
+    """Each pipeline (its models opened once) and its config; the robot config."""
+    from lightgrasp.config import load_robot_config
+    from lightgrasp.config.task import load_task_config
+    from lightgrasp.perception.pipeline import PerceptionPipeline
+    from lightgrasp.perception.settings import pipeline_config
+
+    robot, task = load_robot_config(), load_task_config()
+    cfgs = {
+        n: pipeline_config(
+            task,
+            robot,
+            pipeline=n,
+            models_dir=args.models,
+            threads=args.threads,
+            precision=args.precision,
+        )  # fmt: skip
+        for n in names
+    }
+    return {n: PerceptionPipeline.from_config(c) for n, c in cfgs.items()}, cfgs, robot
+
+
+class _Job:
+    """One pipeline's timed runs: its own copy of the frames (its own far estimates) and
+    what its runs measured."""
+
+    def __init__(
+        self, name: str, pipe: Any, frames: list[dict[str, Any]], space: Any, far_gt: int
+    ) -> None:
+        self.name, self.pipe, self.frames, self.space, self.far_gt = (
+            name, pipe, frames, space, far_gt,
+        )  # fmt: skip
+        self.per: dict[str, list[float]] = {}
+        self.totals: list[float] = []
+        self.non_net: list[float] = []
+        self.runs: list[dict[str, Any]] = []
+        self.counts = {"detected": 0, "model_mask": 0, "grasp": 0}
+
+    def add(self, i: int, t: dict[str, float], used: dict[str, Any]) -> None:
+        for k in STAGES:
+            self.per.setdefault(k, []).append(t.get(k, 0.0))
+        self.totals.append(sum(t.values()))
+        self.non_net.append(sum(v for k, v in t.items() if k not in NETWORK))
+        for k in self.counts:
+            self.counts[k] += int(bool(used.get(k)))
+        fr = self.frames[i]
+        view = "near" if fr["far_index"] >= 0 else "far"
+        ms = round(self.totals[-1] * 1000.0, 3)
+        self.runs.append({"frame": i, "item": fr["item"], "view": view,
+                          "passes": used["passes"], "view_passes": f"{view} {used['passes']}",
+                          "total_ms": ms})  # fmt: skip
+
+
+def _job_frames(
+    pipe: Any, frames: list[dict[str, Any]], robot: Any, space: Any
+) -> tuple[list[dict[str, Any]], Any, int]:
+    """The pipeline's copy of the frames with its far estimates (none for a pipeline
+    that never crops, or with ``--no-crop``), the board space it detects in, and how many
+    far views needed the ground truth."""
+    from lightgrasp.config.task import load_task_config
+
+    own = [dict(fr) for fr in frames]
+    if space is None or not pipe.crops:
+        return own, None, 0
+    far_conf = load_task_config().perception.far_detector_confidence
+    return own, space, far_estimates(pipe, own, robot, far_conf, space)
+
+
+def _time_frames(jobs: list[_Job], robot: Any, warmup: int, n_runs: int) -> None:
+    """``n_runs`` timed runs of every job after ``warmup`` untimed ones (the frames
+    cycle), interleaved: run n times frame n with each pipeline in turn, so a change of
+    machine load falls on all of them alike."""
+    for n in range(warmup + n_runs):
+        for job in jobs:
+            i = n % len(job.frames)
+            t, used = _time_frame(job.pipe, job.frames[i], robot, job.space)
+            if n >= warmup:
+                job.add(i, t, used)
+
+
+def _summary(
+    job: _Job, cfg: Any, args: argparse.Namespace, frames: list[dict[str, Any]], rss_mb: float
+) -> dict[str, Any]:
+    from importlib import metadata
+
+    from lightgrasp.bench.hardware import hardware_report
+
+    stages = {k: _stats(v) for k, v in job.per.items() if any(v)}
+    total, rest = _stats(job.totals), _stats(job.non_net)
     return {
-        "pipeline": args.pipeline,
+        "pipeline": job.name,
         "precision": cfg.precision,
         "frames": args.frames,
         "distinct_frames": len(frames),
         "image_size": [int(frames[0]["rgb"].shape[1]), int(frames[0]["rgb"].shape[0])],
         "threads": args.threads,
         "onnxruntime": metadata.version("onnxruntime"),
-        "models": _model_facts(pipe),
+        "models": _model_facts(job.pipe),
         "stages": stages,
         "total": total,
         "non_network": rest,
-        "peak_rss_mb": round(rss_mb, 1),
-        "counts": counts | {"far_estimate_from_ground_truth": far_gt},
-        "passes": _group(runs, "passes"),
-        "views": _group(runs, "view"),
-        "view_passes": _group(runs, "view_passes"),
-        "board_crop": space is not None,
-        "runs": runs,
+        "peak_rss_mb": round(rss_mb, 1),  # the process's: every pipeline of a --compare
+        "counts": job.counts | {"far_estimate_from_ground_truth": job.far_gt},
+        "passes": _group(job.runs, "passes"),
+        "views": _group(job.runs, "view"),
+        "view_passes": _group(job.runs, "view_passes"),
+        "board_crop": job.space is not None,
+        "runs": job.runs,
         "targets": _targets(total, rest, rss_mb),
         "machine": hardware_report(),
     }
+
+
+def _ratios(results: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
+    """Each pipeline's medians over the last one's (``paper,two-stage-crop``: how many
+    times the paper's configuration costs ours)."""
+    ref = results[-1]
+
+    def over(r: dict[str, Any], key: str) -> float:
+        a, b = r[key]["median_ms"], ref[key]["median_ms"]
+        return round(a / b, 2) if b > 0 else float("nan")
+
+    out = {}
+    for r in results[:-1]:
+        nets = {k: r["stages"].get(k, {"median_ms": 0.0})["median_ms"] for k in NETWORK}
+        ref_nets = {k: ref["stages"].get(k, {"median_ms": 0.0})["median_ms"] for k in NETWORK}
+        net = sum(nets.values()) / max(sum(ref_nets.values()), 1e-9)
+        out[f"{r['pipeline']} / {ref['pipeline']}"] = {
+            "total_median": over(r, "total"),
+            "total_p90": round(r["total"]["p90_ms"] / ref["total"]["p90_ms"], 2),
+            "networks_median": round(net, 2),
+            "non_network_median": over(r, "non_network"),
+        }
+    return out
 
 
 def _board_space() -> Any:
@@ -246,39 +366,6 @@ def _board_space() -> Any:
 
     site = site_from_world(load_world_config())
     return site.far_space(load_task_config().perception.far_search_height_m)
-
-
-def _time_frames(
-    pipe: Any,
-    frames: list[dict[str, Any]],
-    robot: Any,
-    warmup: int,
-    n_runs: int,
-    space: Any = None,
-) -> tuple[dict[str, list[float]], list[float], list[float], dict[str, int], list[dict]]:
-    """Per-stage times, totals, non-network totals, use counts and one record per run
-    (frame, view, passes, total) over ``n_runs`` frames after ``warmup`` untimed ones
-    (the frames cycle); far views detect in the board's ``space`` when given."""
-    per: dict[str, list[float]] = {}
-    totals, non_net, runs = [], [], []
-    counts = {"detected": 0, "model_mask": 0, "grasp": 0}
-    for n in range(warmup + n_runs):
-        i = n % len(frames)
-        t, used = _time_frame(pipe, frames[i], robot, space)
-        if n < warmup:
-            continue
-        for k in STAGES:
-            per.setdefault(k, []).append(t.get(k, 0.0))
-        totals.append(sum(t.values()))
-        non_net.append(sum(v for k, v in t.items() if k not in NETWORK))
-        for k in counts:
-            counts[k] += int(bool(used.get(k)))
-        view = "near" if frames[i]["far_index"] >= 0 else "far"
-        ms = round(totals[-1] * 1000.0, 3)
-        runs.append({"frame": i, "item": frames[i]["item"], "view": view,
-                     "passes": used["passes"], "view_passes": f"{view} {used['passes']}",
-                     "total_ms": ms})  # fmt: skip
-    return per, totals, non_net, counts, runs
 
 
 def _group(runs: list[dict[str, Any]], key: str) -> dict[str, Any]:
@@ -376,10 +463,40 @@ def _groups_table(r: dict[str, Any]) -> Any:
     return table
 
 
+def _print_compare(r: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    con = Console()
+    for one in r["pipelines"]:
+        _print_table(one)
+    table = Table(title=f"lightgrasp perf --compare, {r['frames']} runs each, interleaved")
+    for col in ("pipeline", "total median (ms)", "total p90 (ms)", "networks (ms)",
+                "outside the networks (ms)", "inputs"):  # fmt: skip
+        table.add_column(col, justify="left" if col in ("pipeline", "inputs") else "right")
+    for one in r["pipelines"]:
+        nets = sum(one["stages"].get(k, {"median_ms": 0.0})["median_ms"] for k in NETWORK)
+        inputs = ", ".join(
+            f"{role} {'x'.join(map(str, m['input_hw']))}" for role, m in one["models"].items()
+        )
+        table.add_row(one["pipeline"], f"{one['total']['median_ms']:.1f}",
+                      f"{one['total']['p90_ms']:.1f}", f"{nets:.1f}",
+                      f"{one['non_network']['median_ms']:.1f}", inputs)  # fmt: skip
+    con.print(table)
+    for pair, q in r["ratios"].items():
+        con.print(
+            f"[b]{pair}[/b]: total median {q['total_median']:.2f}x, p90 {q['total_p90']:.2f}x, "
+            f"networks {q['networks_median']:.2f}x, outside the networks "
+            f"{q['non_network_median']:.2f}x"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     result = measure(args)
     if args.json:
         print(json.dumps(result, indent=2))
+    elif "compare" in result:
+        _print_compare(result)
     else:
         _print_table(result)
     return 0

@@ -29,8 +29,9 @@ from lightgrasp.errors import InputError
 EPILOG = """\
 --model det trains the 16-class detector on DIR/det, seg the class-agnostic segmenter
 (one class "object") on DIR/seg, seg-items the one-stage 16-class segmenter on
-DIR/seg-items. --resume continues the run from its last finished epoch (from the run
-folder, or from models/checkpoints/NAME_last.pt when the run folder is gone); a finished
+DIR/seg-items, seg-paper a YOLOv8s-seg (the paper's FastSAM-s size, for the `paper`
+pipeline) on DIR/seg. --resume continues the run from its last finished epoch (from the
+run folder, or from models/checkpoints/NAME_last.pt when the run folder is gone); a finished
 run is only re-exported and re-evaluated. --weights starts a new run from a checkpoint
 (e.g. to train longer). --threads: torch threads (1 is fastest on a shared 2-core
 machine, see docs/dataset.md).
@@ -56,8 +57,9 @@ def register(subparsers: Any) -> None:
         "e.g. rendered + real (docs/realdata.md)",
     )  # fmt: skip
     p.add_argument(
-        "--model", required=True, choices=("det", "seg", "seg-items", "seg-crops", "det-objects")
-    )
+        "--model", required=True, help="what to train (below)",
+        choices=("det", "seg", "seg-items", "seg-crops", "det-objects", "seg-paper"),
+    )  # fmt: skip
     p.add_argument("--imgsz", type=int, default=320, help="training image size (default 320)")
     p.add_argument("--epochs", type=int, default=15, help="epochs (default 15)")
     p.add_argument("--out", required=True, help="model path without extension, e.g. models/x")
@@ -168,7 +170,7 @@ def _data_arg(args: argparse.Namespace) -> Path:
     """``--data``: one folder / data.yaml, or several folders -> a combined data.yaml in
     the runs folder (:func:`lightgrasp.data.sources.combined_data_yaml`)."""
     from lightgrasp.data.sources import combined_data_yaml
-    from lightgrasp.data.training import DEFAULT_PROJECT
+    from lightgrasp.data.training import DEFAULT_PROJECT, label_set
     from lightgrasp.io import atomic_write_text
 
     paths = [Path(d) for d in args.data]
@@ -179,11 +181,11 @@ def _data_arg(args: argparse.Namespace) -> Path:
         return paths[0]
     if any(not d.is_dir() for d in paths):
         raise InputError("several --data must all be dataset folders")
-    label_set = "seg" if args.model == "seg" else args.model
+    labels = label_set(args.model)
     name = args.run_name or Path(args.out).with_suffix("").name
     project = Path(args.project) if args.project else DEFAULT_PROJECT
-    dest = project / f"{name}_{label_set}_data.yaml"
-    return atomic_write_text(dest, combined_data_yaml(paths, label_set))
+    dest = project / f"{name}_{labels}_data.yaml"
+    return atomic_write_text(dest, combined_data_yaml(paths, labels))
 
 
 def _from_cli() -> bool:

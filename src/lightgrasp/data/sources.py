@@ -155,7 +155,7 @@ def per_source_accuracy(model: str, onnx: Path, data_yaml: Path, *, threads: int
     """The exported model's test-split accuracy per source (what the model card shows):
     box mAP for the detector, true-box mask IoU for the class-agnostic segmenters."""
     roots = [r for r in data_roots(data_yaml) if (r / "instances" / "test").is_dir()]
-    if not roots or model not in ("det", "seg", "seg-crops"):
+    if not roots or model not in ("det", "seg", "seg-crops", "seg-paper"):
         return {}
     if model == "det":
         boxes = boxes_by_source(onnx, roots, "test", threads=threads)

@@ -30,9 +30,28 @@ MODEL_YAMLS = {
     "seg-items": "yolo11n-seg.yaml",
     "seg-crops": "yolo11n-seg.yaml",
     "det-objects": "yolo11n.yaml",
+    # the paper's segmenter size: FastSAM-s is a YOLOv8s-seg (the `paper` pipeline)
+    "seg-paper": "yolov8s-seg.yaml",
 }
+"""Model kind -> Ultralytics architecture YAML."""
 DETECTORS = ("det", "det-objects")
-"""Model kind -> Ultralytics architecture YAML (and the dataset's label set)."""
+SEGMENTERS = ("seg", "seg-crops", "seg-paper")
+"""Class-agnostic segmenters (one class "object"), scored by their box-prompted masks."""
+LABEL_SETS = {"seg-paper": "seg"}
+"""Model kind -> the dataset's label set, where it is not the kind's own name."""
+
+
+def label_set(model: str) -> str:
+    """The label set (``DIR/<label set>/data.yaml``) model kind ``model`` trains on."""
+    return LABEL_SETS.get(model, model)
+
+
+def architecture_name(model: str) -> str:
+    """``YOLO11n`` / ``YOLOv8s``: the family and size of the kind's architecture YAML."""
+    stem = MODEL_YAMLS[model].split("-")[0].removesuffix(".yaml")  # yolo11n, yolov8s
+    return stem[:-1].upper().replace("YOLOV", "YOLOv") + stem[-1]
+
+
 DEFAULT_PROJECT = Path("runs") / "train"
 """Where training runs go unless ``--project`` says otherwise (relative to the cwd)."""
 CAMERA_SIZE = (672, 376)  # ZED 2i WVGA (width, height)
@@ -181,11 +200,11 @@ def resolve_data_yaml(data: Path, model: str) -> Path:
         if data.suffix not in (".yaml", ".yml"):
             raise InputError(f"--data {data}: expected a data.yaml or a dataset folder")
         return data
-    for cand in (data / model / "data.yaml", data / "data.yaml"):
+    for cand in (data / label_set(model) / "data.yaml", data / "data.yaml"):
         if cand.is_file():
             return cand
     raise InputError(
-        f"--data {data}: no {model}/data.yaml there (make one with `lightgrasp dataset`)"
+        f"--data {data}: no {label_set(model)}/data.yaml there (make one with `lightgrasp dataset`)"
     )
 
 
@@ -383,7 +402,7 @@ def _evaluate_into(
 ) -> None:
     """The test split's mAPs and, for exported models, the onnxruntime measurements."""
     record["test"] = evaluate(ul, weights, data_yaml, opts)
-    if opts.export and opts.model in ("seg", "seg-crops"):
+    if opts.export and opts.model in SEGMENTERS:
         record["runtime_mask_iou"] = runtime_mask_iou(Path(record["onnx"]), data_yaml, opts)
     if opts.export and opts.model == "det":
         record["runtime_boxes"] = runtime_boxes(Path(record["onnx"]), data_yaml, opts)
@@ -606,12 +625,14 @@ def _card_intro(opts: TrainOptions, record: dict[str, Any]) -> list[str]:
         "seg-items": "one-stage segmenter over the item classes (detection + mask)",
         "seg-crops": "class-agnostic crop segmenter (one class, FastSAM's role in the "
         "two-stage-crop pipeline), trained on box-prompt crops",
+        "seg-paper": "class-agnostic whole-frame segmenter of FastSAM-s's size (the "
+        "`paper` pipeline: segment everything, then the box prompt)",
     }[opts.model]
     return [
         f"# {opts.stem.name}",
         "",
-        f"YOLO11n {kind}, {_card_origin(opts, record)}, on frames rendered by "
-        "`lightgrasp dataset` (docs/dataset.md)"
+        f"{architecture_name(opts.model)} {kind}, {_card_origin(opts, record)}, on frames "
+        "rendered by `lightgrasp dataset` (docs/dataset.md)"
         + (" and real frames (docs/realdata.md)" if "real" in record.get("per_source", {}) else "")
         + ". Ultralytics is AGPL-3.0 and says trained weights are too."
         + (f" Training run: `{opts.name}`." if opts.name != opts.stem.name else ""),

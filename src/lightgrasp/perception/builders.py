@@ -22,6 +22,7 @@ from lightgrasp.perception.stages import (
     MaskStage,
     OneStageMasks,
 )
+from lightgrasp.pipelines import PAPER_INPUT_HW
 
 __all__ = [
     "assemble",
@@ -30,6 +31,7 @@ __all__ = [
     "model_path",
     "one_stage",
     "open_detector",
+    "paper",
     "open_segmenter",
     "two_stage_crop",
     "two_stage_full",
@@ -77,9 +79,10 @@ def assemble(
     *,
     detector_zoom: Detector | None = None,
     detect_role: str | None = "detector",
+    crops: bool = True,
 ) -> PerceptionPipeline:
     """The pipeline named ``cfg.pipeline`` with the configuration's zoom mode, NMS IoU,
-    confidence and mask limits."""
+    confidence and mask limits; ``crops=False``: every view on the whole frame."""
     return PerceptionPipeline(
         cfg.pipeline,
         masks=masks,
@@ -91,6 +94,7 @@ def assemble(
         confidence=cfg.detector_confidence,
         limits=cfg.limits,
         near_crop_margin=cfg.near_crop_margin,
+        crops=crops,
     )
 
 
@@ -122,3 +126,16 @@ def detector_fallback(paths: Mapping[str, Path], cfg: PipelineConfig) -> Percept
     det, zoom = open_detector(model_path(paths, "detector", cfg), cfg)
     fallback = DepthFallback(cfg.fallback, min_depth=cfg.min_depth, max_depth=cfg.max_depth)
     return assemble(cfg, fallback, {"detector": det}, detector_zoom=zoom)
+
+
+def paper(paths: Mapping[str, Path], cfg: PipelineConfig) -> PerceptionPipeline:
+    """The paper's configuration: YOLO11n at 640 on the whole frame, a FastSAM-s-sized
+    segmenter (YOLOv8s-seg) at 640 on the whole frame (segment everything), FastSAM's
+    box-prompt choice. One detector pass per view: no zoom pass, no crops."""
+    det = YoloDetector(
+        model_path(paths, "detector", cfg), confidence=decode_confidence(cfg), iou=cfg.iou,
+        threads=cfg.threads, input_size=PAPER_INPUT_HW,  # the paper's 640
+    )  # fmt: skip
+    seg = open_segmenter(model_path(paths, "segmenter", cfg), cfg)
+    full = FullFramePrompt(seg)
+    return assemble(cfg, full, {"detector": det, "segmenter": seg}, crops=False)

@@ -195,6 +195,7 @@ class PerceptionPipeline:
         confidence: float | None = None,
         limits: MaskLimits | None = None,
         near_crop_margin: float = NEAR_CROP_MARGIN,
+        crops: bool = True,
     ) -> None:
         if not isinstance(name, str) or not name:
             raise InputError(f"a pipeline needs a name, got {name!r}")
@@ -214,6 +215,7 @@ class PerceptionPipeline:
         if not near_crop_margin >= 0:
             raise InputError(f"near_crop_margin must be >= 0, got {near_crop_margin}")
         self.near_crop_margin = float(near_crop_margin)
+        self.crops = bool(crops)
 
     @classmethod
     def from_config(cls, cfg: PipelineConfig | None = None) -> PerceptionPipeline:
@@ -279,7 +281,8 @@ class PerceptionPipeline:
         projects to (the far view: the grasp board, :mod:`~lightgrasp.perception.far_crop`):
         one pass on it at the zoom pass's scale; the whole frame (and the zoom pass on a
         miss) only when ``item`` is not found there or touches the crop's edge, or, with
-        no ``item``, nothing is found at all."""
+        no ``item``, nothing is found at all. A pipeline built with ``crops=False`` (the
+        paper's configuration) ignores both boxes: the whole frame, every view."""
         first = self.first_pass
         if first is None:
             raise InputError("this pipeline was built without a detector: use segment()")
@@ -291,6 +294,8 @@ class PerceptionPipeline:
             )
         conf = self.confidence if confidence is None else float(confidence)
         crop = None
+        if not self.crops:
+            expected_box = search_box = None
         if expected_box is not None and item is not None:
             resizable = isinstance(first, Resizable) and first.resizable
             crop = plan_crop(

@@ -8,7 +8,9 @@ Stages, as the pipeline runs them (docs/perception.md):
   when the item is missed at 192x320, or always with ``zoom_mode: always``); the
   near view's crop pass is at most the detector's own input (smaller when the crop is);
 - ``segmenter`` at its input (a 224x224 crop for ``two-stage-crop``, the whole frame at
-  192x320 for ``two-stage-full``); ``one-stage`` at its input.
+  192x320 for ``two-stage-full``); ``one-stage`` at its input;
+- a role the registry runs at a fixed size (``ModelRole.input_hw``: the ``paper``
+  pipeline's 384x640) at that size, and never with a zoom pass.
 
 Per frame: every stage but the zoom pass (one detector pass + the segmenter), and the
 same with the zoom pass (a far view that missed the item at 192x320).
@@ -29,6 +31,7 @@ from lightgrasp.perception.models.edge import (
 )
 from lightgrasp.perception.models.files import require_models
 from lightgrasp.perception.models.flops import ModelFlops, default_input_size, model_flops
+from lightgrasp.pipelines import check_pipeline
 
 __all__ = ["PipelineFlops", "StageFlops", "pipeline_flops"]
 
@@ -91,11 +94,13 @@ def pipeline_flops(
     """FLOPs of each network pass of ``pipeline`` with the model files it would open
     (``ModelNotInstalledError`` naming a missing one)."""
     paths = require_models(pipeline, models_dir, precision=precision)
+    run_at = {r.role: r.input_hw for r in check_pipeline(pipeline).roles}
     stages: list[StageFlops] = []
     for role, path in paths.items():
-        f = model_flops(path, default_input_size(path))
+        f = model_flops(path, run_at.get(role) or default_input_size(path))
         stages.append(_stage(role, f))
-        if role == "detector" and zoom_size is not None and f.dynamic:
+        zoom = zoom_size is not None and run_at.get(role) is None  # a fixed size never zooms
+        if role == "detector" and zoom and f.dynamic:
             stages.append(_stage("detector zoom", model_flops(path, zoom_size), False))
     every = [s for s in stages if s.every_frame]
     frame = _frame("per frame", every)
