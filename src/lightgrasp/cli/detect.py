@@ -246,6 +246,7 @@ def run(args: argparse.Namespace) -> int:
                 grasp = plan_grasp(
                     res.mask, depth, intr, cam2base, gripper=robot.gripper,
                     obstacles=res.obstacles, pose2d=pose, min_depth=lo, max_depth=hi,
+                    box_xyxy=None if res.target is None else res.detections.xyxy[res.target],
                 )  # fmt: skip
                 result["grasp"] = grasp_dict(grasp)
             except NoGraspError as exc:

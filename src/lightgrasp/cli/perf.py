@@ -142,9 +142,10 @@ def _time_frame(
         "model_mask": res.mask is not None,
         "passes": "+".join(res.passes),
     }
+    target_box = None if res.target is None else tuple(res.detections.xyxy[res.target])
     if res.target is None and pipe.promptable and gt_mask.any():
         ys, xs = np.nonzero(gt_mask)
-        box = (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
+        box = target_box = (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
         seg = pipe.segment(fr["rgb"], box, depth=fr["depth"])
         for k, v in seg.timings_s.items():
             t[k] = t.get(k, 0.0) + v
@@ -172,6 +173,7 @@ def _time_frame(
             points=pts,  # as the task does: one object_points per frame
             min_depth=lo,
             max_depth=hi,
+            box_xyxy=target_box,
         )
         used["grasp"] = True
     except (NoGraspError, PerceptionError):

@@ -239,6 +239,7 @@ def prepare_grasp_problem(
     max_points: int = 2000,
     camera_box: tuple[np.ndarray, np.ndarray] | None = None,
     points: ObjectPoints | None = None,
+    box_xyxy: Sequence[float] | None = None,
 ) -> GraspProblem:
     """The grasp search for the masked object (see the module doc for the strategy).
 
@@ -246,6 +247,9 @@ def prepare_grasp_problem(
     classifies with ``posture_method``. ``points``: the object's points when the caller
     already has them, from :func:`object_points` with this ``pose2d`` (required then),
     depth, camera, depth range and ``max_points``; else they are computed here.
+    ``box_xyxy``: the object's detection box (pixels): a front grasp opens to cover its
+    width at the object's depth as well as the mask's, where the neighbours allow (a
+    segmenter that misses part of the object must not put the fingers on its edges).
     """
     approach = gi.check_search_args(
         posture, approach_upright, pregrasp_distance, search_step, min_depth, max_depth,
@@ -267,12 +271,26 @@ def prepare_grasp_problem(
     setup = Setup.build(
         pts, P_c, gripper, ob_pts, ob_px, intrinsics, c2b, pregrasp_distance, search_step
     )
-    if camera_box is not None:
-        setup = dataclasses.replace(setup, cam_box=gg.check_box(camera_box, "camera_box"))
+    setup = _with_boxes(setup, camera_box, box_xyxy, P_c)
     return _problem(
         GraspSearch(setup), posture, approach, rolls, pose2d, posture_res, notes,
         intrinsics, c2b, pregrasp_distance,
     )  # fmt: skip
+
+
+def _with_boxes(
+    setup: Setup,
+    camera_box: tuple[np.ndarray, np.ndarray] | None,
+    box_xyxy: Sequence[float] | None,
+    P_c: np.ndarray,
+) -> Setup:
+    """``setup`` with the wrist camera's box and the detection box's width, when given."""
+    if camera_box is not None:
+        setup = dataclasses.replace(setup, cam_box=gg.check_box(camera_box, "camera_box"))
+    if box_xyxy is not None:
+        box_w = gi.box_width_at(box_xyxy, P_c, setup.base2cam, setup.intrinsics)
+        setup = dataclasses.replace(setup, box_width=box_w)
+    return setup
 
 
 _Rolls = tuple[float, float | None, float, str, np.ndarray, float]

@@ -158,3 +158,19 @@ def obstacle_data(
         uu, vv, z = uu[::step], vv[::step], z[::step]
     P_cam = deproject_pixels(np.stack([uu, vv], axis=1), z, intrinsics)
     return transform_points(cam2base, P_cam) if z.size else np.zeros((0, 3)), no_depth
+
+
+def box_width_at(
+    box_xyxy: Sequence[float],
+    P_c: np.ndarray,
+    base2cam: np.ndarray,
+    intrinsics: CameraIntrinsics,
+) -> float:
+    """The width (m) of the image box ``box_xyxy`` at the depth of the object's centre
+    point ``P_c`` (base frame): pixels x depth / fx. :class:`InputError` on a box that is
+    not 4 finite numbers with x2 >= x1."""
+    b = np.asarray(box_xyxy, dtype=float)
+    if b.shape != (4,) or not np.all(np.isfinite(b)) or b[2] < b[0]:
+        raise InputError(f"box_xyxy must be 4 finite numbers x1, y1, x2, y2, got {box_xyxy!r}")
+    z = float(transform_points(base2cam, np.asarray(P_c, float))[2])
+    return max(float(b[2] - b[0]) * z / intrinsics.fx, 0.0)

@@ -203,8 +203,46 @@ class GraspSearch:
             if failed is not None:
                 return failed
         surface = c.R @ np.array([w_mid, c.s, front])
-        opening = min(width + 2.0 * st.clearance, st.stroke)
-        boxes = gg.finger_boxes(
+        wide, narrow = self._openings(c, width)
+        if wide > narrow:  # the mask's own opening is the fallback
+            note = f"opened to the detection box: {wide * 1000:.0f} mm"
+            ev = self._fit(c, fr, where, tcp, wide, width, surface, [*notes, note])
+            if ev.ok:
+                return ev
+        return self._fit(c, fr, where, tcp, narrow, width, surface, notes)
+
+    def _fit(
+        self,
+        c: Candidate,
+        fr: _Frame,
+        where: str,
+        tcp: np.ndarray,
+        opening: float,
+        width: float,
+        surface: np.ndarray,
+        notes: list[str],
+    ) -> Evaluation:
+        """The candidate with this opening: feasible, or its clearance failure."""
+        boxes = self._finger_boxes(opening, width)
+        failed = self._clearance_failure(c, fr, where, tcp, opening, width, boxes)
+        if failed is not None:
+            return failed
+        return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+
+    def _openings(self, c: Candidate, width: float) -> tuple[float, float]:
+        """(wide, narrow) openings: the mask's width plus clearance (narrow) and, for a
+        front grasp, the detection box's width plus clearance when that is wider
+        (``Setup.box_width``: a partial mask must not put the fingers on the object's
+        edges); each capped at the stroke. The wide one is tried first."""
+        st = self.setup
+        narrow = min(width + 2.0 * st.clearance, st.stroke)
+        if c.kind != "front":
+            return narrow, narrow
+        return max(min(st.box_width + 2.0 * st.clearance, st.stroke), narrow), narrow
+
+    def _finger_boxes(self, opening: float, width: float) -> gk.Boxes:
+        st = self.setup
+        return gg.finger_boxes(
             opening,
             width,
             finger_width=st.fw,
@@ -213,10 +251,6 @@ class GraspSearch:
             clearance=st.clearance,
             sweep=st.sweep,
         )
-        failed = self._clearance_failure(c, fr, where, tcp, opening, width, boxes)
-        if failed is not None:
-            return failed
-        return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
 
     def _screened(self, c: Candidate) -> tuple[int, float] | None:
         """A front candidate's (slab points, width) from its batch (None: not screened)."""

@@ -68,6 +68,9 @@ class Setup:
     palm_half_w: float = 0.046  # gripper body half extent along the closing direction
     palm_setback: float = 0.055
     support_margin: float = 0.006  # the gripper stays this far above the object's bottom
+    # the detection box's width at the object's depth: front grasps open to cover it too
+    # (a partial mask must not put the fingers on the object's edges); 0: no box
+    box_width: float = 0.0
     # wrist camera as an axis-aligned box (lo, hi) in the TCP frame, checked like a finger
     cam_box: tuple[np.ndarray, np.ndarray] | None = None
 

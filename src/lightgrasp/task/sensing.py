@@ -170,6 +170,7 @@ def plan(
             camera_box=camera_box,
             pose2d=near.pose2d,
             points=near.points,
+            box_xyxy=obs.box_xyxy,
         )
     except NoGraspError as exc:
         raise TaskFault(Outcome.UNREACHABLE, f"no feasible grasp: {exc.reason}") from exc
