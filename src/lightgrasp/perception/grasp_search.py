@@ -205,29 +205,15 @@ class GraspSearch:
         surface = c.R @ np.array([w_mid, c.s, front])
         wide, narrow = self._openings(c, width)
         if wide > narrow:  # the mask's own opening is the fallback
-            note = f"opened to the detection box: {wide * 1000:.0f} mm"
-            ev = self._fit(c, fr, where, tcp, wide, width, surface, [*notes, note])
-            if ev.ok:
-                return ev
-        return self._fit(c, fr, where, tcp, narrow, width, surface, notes)
-
-    def _fit(
-        self,
-        c: Candidate,
-        fr: _Frame,
-        where: str,
-        tcp: np.ndarray,
-        opening: float,
-        width: float,
-        surface: np.ndarray,
-        notes: list[str],
-    ) -> Evaluation:
-        """The candidate with this opening: feasible, or its clearance failure."""
-        boxes = self._finger_boxes(opening, width)
-        failed = self._clearance_failure(c, fr, where, tcp, opening, width, boxes)
+            boxes = self._finger_boxes(wide, width)
+            if self._clearance_failure(c, fr, where, tcp, wide, width, boxes) is None:
+                notes.append(f"opened to the detection box: {wide * 1000:.0f} mm")
+                return Evaluation(c, True, "", "", width, wide, tcp, surface, boxes, tuple(notes))
+        boxes = self._finger_boxes(narrow, width)
+        failed = self._clearance_failure(c, fr, where, tcp, narrow, width, boxes)
         if failed is not None:
             return failed
-        return Evaluation(c, True, "", "", width, opening, tcp, surface, boxes, tuple(notes))
+        return Evaluation(c, True, "", "", width, narrow, tcp, surface, boxes, tuple(notes))
 
     def _openings(self, c: Candidate, width: float) -> tuple[float, float]:
         """(wide, narrow) openings: the mask's width plus clearance (narrow) and, for a
