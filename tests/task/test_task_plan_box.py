@@ -11,7 +11,7 @@ from lightgrasp.hardware.protocols import Frame
 from lightgrasp.perception.synthetic import SHELF_TOP_Z, Box, shelf_scene
 from lightgrasp.task import sensing
 from lightgrasp.task.attempt import Detection
-from lightgrasp.task.perceivers import ItemObservation
+from lightgrasp.task.perceivers import ItemObservation, box_of
 from lightgrasp.task.poses import wrist_camera_box
 
 ROBOT = load_robot_config()
@@ -26,9 +26,7 @@ def _near(box_from_full: bool) -> Detection:
     part = full.copy()
     part[:, : cols[0] + cut] = False
     part[:, cols[-1] - cut + 1 :] = False
-    src = full if box_from_full else part
-    ys, xs = np.nonzero(src)
-    box = (float(xs.min()), float(ys.min()), float(xs.max() + 1), float(ys.max() + 1))
+    box = box_of(full if box_from_full else part)
     obs = ItemObservation("juice_carton", part, np.zeros_like(part), 0.9, box)
     h, w = part.shape
     frame = Frame(np.zeros((h, w, 3), np.uint8), s.depth, s.intrinsics, np.eye(4), "left", 0.0)
