@@ -8,10 +8,12 @@ perception:
   # best matching the box) | one-stage (YOLO11n-seg over the items) | detector+fallback
   # (no segmentation model: depth discontinuity / GrabCut inside the box)
   pipeline: two-stage-crop
-  # Model files: int8 (models/*_int8.onnx, onnxruntime static quantization, within the
-  # accuracy bar and faster on a 2-core x86: docs/perception.md "INT8") | fp32. The
-  # other pipelines' models have no INT8 file: with them, set fp32 (or --precision fp32).
-  precision: int8
+  # Model files: auto (per model, its INT8 file - models/*_int8.onnx, onnxruntime static
+  # quantization, within the accuracy bar: docs/perception.md "INT8" - where that runs
+  # faster on this machine than the FP32 one, else FP32; timed once per machine and
+  # cached in ~/.cache/lightgrasp/precision.json) | int8 | fp32. A model with no INT8
+  # file runs FP32 under auto; int8 asks for every model's INT8 file.
+  precision: auto
   detector_confidence: 0.7      # paper: YOLO11n threshold
   # The far view (from ~1.5 m, before the base alignment) only locates the item to drive
   # to it; the near view after the alignment detects it again at detector_confidence and

@@ -22,6 +22,16 @@ class Rig:
     log: EventLog
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _precision_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """``precision: auto`` remembers its timings in the test session's own file (child
+    processes inherit it), not in the user's cache."""
+    with pytest.MonkeyPatch.context() as mp:
+        path = tmp_path_factory.mktemp("precision") / "precision.json"
+        mp.setenv("LIGHTGRASP_PRECISION_CACHE", str(path))
+        yield
+
+
 @pytest.fixture(scope="session")
 def configs():
     return load_robot_config(), load_task_config(), load_world_config(), load_item_catalogue()

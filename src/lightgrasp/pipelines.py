@@ -27,10 +27,13 @@ __all__ = [
     "PAPER_INPUT_HW",
     "PIPELINES",
     "PRECISIONS",
+    "PRECISION_MODES",
+    "AUTO_PRECISION",
     "ModelRole",
     "PipelineSpec",
     "check_pipeline",
     "check_precision",
+    "check_precision_mode",
     "markdown_table",
     "model_file_name",
     "register_pipeline",
@@ -53,6 +56,10 @@ MODEL_FILES = {
 #: Numeric precision -> suffix before ``.onnx`` of every model file of a pipeline
 #: (``int8``: onnxruntime static quantization, ``lightgrasp quantize``; docs/perception.md).
 PRECISIONS = {"fp32": "", "int8": "_int8"}
+#: What a config may ask for: a precision, or ``auto`` (each model's faster file on this
+#: machine, measured once: :mod:`lightgrasp.perception.models.autoprecision`).
+AUTO_PRECISION = "auto"
+PRECISION_MODES = (*PRECISIONS, AUTO_PRECISION)
 
 ROLE_NAMES = ("detector", "segmenter", "one-stage")
 
@@ -221,6 +228,15 @@ def check_precision(precision: str) -> str:
     if precision not in PRECISIONS:
         raise InputError(
             f"unknown precision {precision!r}: expected one of {', '.join(PRECISIONS)}"
+        )
+    return precision
+
+
+def check_precision_mode(precision: str) -> str:
+    """A precision or ``auto``; :class:`InputError` naming the choices otherwise."""
+    if precision not in PRECISION_MODES:
+        raise InputError(
+            f"unknown precision {precision!r}: expected one of {', '.join(PRECISION_MODES)}"
         )
     return precision
 

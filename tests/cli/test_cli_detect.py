@@ -166,8 +166,10 @@ def test_perf_missing_models_exit_2(tmp_path, capsys) -> None:
         "yolo11n_grocery_det.onnx",
         capsys,
     )
-    # by default perf times the task config's precision (INT8): its file is named
-    _exit2(["perf", "--models", str(tmp_path)], "yolo11n_grocery_det_int8.onnx", capsys)
+    _exit2(["perf", "--models", str(tmp_path), "--precision", "int8"],
+           "yolo11n_grocery_det_int8.onnx", capsys)  # fmt: skip
+    # by default the task config's precision (auto) needs the FP32 file at least
+    _exit2(["perf", "--models", str(tmp_path)], "yolo11n_grocery_det.onnx", capsys)
 
 
 def _sample_frames() -> dict[str, np.ndarray]:
@@ -259,6 +261,14 @@ def test_perf_measures_every_stage(models, monkeypatch, capsys) -> None:
     assert r["total"]["median_ms"] >= r["non_network"]["median_ms"] > 0
     assert r["peak_rss_mb"] > 0 and r["machine"]["cpu_model"]
     assert r["models"]["detector"]["input_hw"] == [192, 320]
+    assert r["models"]["detector"]["precision"] == "fp32"
+    # the machine's share of the spread, and issue 17's targets (upper bounds)
+    assert set(r["machine_noise"]) == {"steal_pct", "load_1min", "repeat_p90_over_median"}
+    assert r["machine_noise"]["repeat_p90_over_median"] >= 1.0  # one frame, run 3 times
+    assert set(r["targets"]) == {
+        "total_median_ms", "total_p90_over_median", "non_network_median_ms", "peak_rss_mb"
+    }  # fmt: skip
+    assert r["targets"]["total_median_ms"][0] == 60.0
     # which detector passes each run paid for: these frames have no far view before them
     assert [run["view"] for run in r["runs"]] == ["far"] * 3
     assert sum(g["runs"] for g in r["passes"].values()) == 3

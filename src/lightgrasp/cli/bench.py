@@ -37,7 +37,7 @@ def _add_trial_args(p: argparse.ArgumentParser) -> None:
 
 
 def _add_perception_args(p: argparse.ArgumentParser) -> None:
-    from lightgrasp.pipelines import PIPELINES, PRECISIONS
+    from lightgrasp.pipelines import PIPELINES, PRECISION_MODES
 
     p.add_argument(
         "--perception",
@@ -57,8 +57,9 @@ def _add_perception_args(p: argparse.ArgumentParser) -> None:
         "--models", type=Path, default=None, help="directory of the ONNX models (default models/)"
     )
     p.add_argument(
-        "--precision", choices=PRECISIONS, default=None,
-        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md); "
+        "--precision", choices=PRECISION_MODES, default=None,
+        help="model files: fp32, int8 (`lightgrasp quantize`; docs/perception.md) or auto "
+        "(each model's faster file here, timed once); "
         "default: task config perception.precision",
     )  # fmt: skip
 

@@ -32,7 +32,7 @@ BOX_COLOURS = ((0, 200, 255), (255, 128, 0), (0, 255, 0), (255, 0, 255), (0, 128
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISIONS
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISION_MODES
 
     models = "\n".join(
         f"  {s.name}: " + ", ".join(f"{r.role} {' or '.join(r.files)}" for r in s.roles)
@@ -61,8 +61,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
     p.add_argument(
-        "--precision", choices=PRECISIONS, default="fp32",
-        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md) (default fp32)",
+        "--precision", choices=PRECISION_MODES, default="fp32",
+        help="model files: fp32, int8 (`lightgrasp quantize`; docs/perception.md) or auto "
+        "(each model's faster file here, timed once) (default fp32)",
     )  # fmt: skip
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
     p.add_argument("--confidence", type=float, default=0.7, help="detector threshold (0.7)")

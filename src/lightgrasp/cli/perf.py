@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from lightgrasp.bench.cpu_noise import cpu_times, load_1min, repeat_spread, steal_pct
 from lightgrasp.cli.perf_frames import far_estimates, frames_from, load_frames
 from lightgrasp.errors import InputError, NoGraspError, PerceptionError
 
@@ -52,12 +53,14 @@ STAGES = (
     "grasp planning",
 )
 NETWORK = ("detector", "segmenter")
-TARGETS_MS = {"total": 100.0, "non_network": 10.0}
+#: Issue 17's targets for the default pipeline on a 2-core x86 (docs/perception.md).
+TARGETS_MS = {"total": 60.0, "non_network": 10.0}
+TARGET_TAIL = 1.3  # total p90 / total median
 TARGET_RSS_MB = 400.0
 
 
 def register(subparsers: Any) -> None:
-    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISIONS
+    from lightgrasp.pipelines import DEFAULT_PIPELINE, PIPELINES, PRECISION_MODES
 
     p = subparsers.add_parser(
         "perf",
@@ -75,8 +78,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--models", type=Path, help="directory of the ONNX models")
     p.add_argument(
-        "--precision", choices=PRECISIONS, default=None,
-        help="model files: fp32 or int8 (`lightgrasp quantize`; docs/perception.md) "
+        "--precision", choices=PRECISION_MODES, default=None,
+        help="model files: fp32, int8 (`lightgrasp quantize`; docs/perception.md) or auto "
+        "(each model's faster file here, timed once and cached) "
         "(default: the task config's perception.precision)",
     )  # fmt: skip
     p.add_argument("--threads", type=int, default=2, help="onnxruntime threads (default 2)")
@@ -197,12 +201,14 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     # collection during a timed run walks only what the run itself allocates
     gc.collect()
     gc.freeze()
+    load, before = load_1min(), cpu_times()
     try:
         _time_frames(jobs, robot, args.warmup, args.frames)
     finally:
         gc.unfreeze()
+    noise = {"steal_pct": steal_pct(before, cpu_times()), "load_1min": load}
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    results = [_summary(j, cfgs[j.name], args, frames, rss_mb) for j in jobs]
+    results = [_summary(j, cfgs[j.name], args, frames, rss_mb, noise) for j in jobs]
     if not args.compare:
         return results[0]
     return {"compare": names, "pipelines": results, "ratios": _ratios(results),
@@ -304,7 +310,12 @@ def _time_frames(jobs: list[_Job], robot: Any, warmup: int, n_runs: int) -> None
 
 
 def _summary(
-    job: _Job, cfg: Any, args: argparse.Namespace, frames: list[dict[str, Any]], rss_mb: float
+    job: _Job,
+    cfg: Any,
+    args: argparse.Namespace,
+    frames: list[dict[str, Any]],
+    rss_mb: float,
+    noise: dict[str, Any],
 ) -> dict[str, Any]:
     from importlib import metadata
 
@@ -332,6 +343,13 @@ def _summary(
         "board_crop": job.space is not None,
         "runs": job.runs,
         "targets": _targets(total, rest, rss_mb),
+        # how much of the spread the machine made (lightgrasp.bench.cpu_noise)
+        "machine_noise": noise
+        | {
+            "repeat_p90_over_median": repeat_spread(
+                [r["frame"] for r in job.runs], [r["total_ms"] for r in job.runs]
+            )
+        },
         "machine": hardware_report(),
     }
 
@@ -392,17 +410,21 @@ def _model_facts(pipe: Any) -> dict[str, Any]:
                 "input_hw": list(m.input_size),
                 "classes": len(m.class_names),
                 "providers": list(m.info.providers),  # the first runs what it can
+                # `lightgrasp quantize` marks its files; anything else runs as exported
+                "precision": m.info.metadata.get("precision", "fp32"),
             }
     return models
 
 
 def _targets(total: dict[str, Any], rest: dict[str, Any], rss_mb: float) -> dict[str, Any]:
-    """Each target with whether this run met it."""
+    """Each target (an upper bound) with whether this run met it."""
+    tail = total["p90_ms"] / total["median_ms"] if total["median_ms"] > 0 else float("inf")
     return {
-        "total_median_ms": [TARGETS_MS["total"], total["median_ms"] < TARGETS_MS["total"]],
+        "total_median_ms": [TARGETS_MS["total"], total["median_ms"] <= TARGETS_MS["total"]],
+        "total_p90_over_median": [TARGET_TAIL, tail <= TARGET_TAIL],
         "non_network_median_ms": [
             TARGETS_MS["non_network"],
-            rest["median_ms"] < TARGETS_MS["non_network"],
+            rest["median_ms"] <= TARGETS_MS["non_network"],
         ],
         "peak_rss_mb": [TARGET_RSS_MB, rss_mb < TARGET_RSS_MB],
     }
@@ -443,11 +465,23 @@ def _print_table(r: dict[str, Any]) -> None:
     for role, info in r["models"].items():
         on = ", ".join(info["providers"])
         con.print(
-            f"{role}: {info['path']} ({info['size_mb']} MB, input {info['input_hw']}) on {on}"
+            f"{role}: {info['path']} ({info['precision']}, {info['size_mb']} MB, input "
+            f"{info['input_hw']}) on {on}"
         )
     con.print(_groups_table(r))
-    ok = ", ".join(f"{k} < {v[0]:g}: {'yes' if v[1] else 'NO'}" for k, v in r["targets"].items())
+    n = r["machine_noise"]
+    tail = f"{r['total']['p90_ms'] / max(r['total']['median_ms'], 1e-9):.2f}"
+    con.print(
+        f"machine noise: steal {_or_dash(n['steal_pct'], '%')} of the CPU time, load "
+        f"{_or_dash(n['load_1min'])} at the start; the same frame's p90 / median "
+        f"{_or_dash(n['repeat_p90_over_median'], 'x')} (all runs: {tail}x)"
+    )
+    ok = ", ".join(f"{k} <= {v[0]:g}: {'yes' if v[1] else 'NO'}" for k, v in r["targets"].items())
     con.print(f"targets: {ok}")
+
+
+def _or_dash(v: float | None, unit: str = "") -> str:
+    return "-" if v is None else f"{v:g}{unit}"
 
 
 def _groups_table(r: dict[str, Any]) -> Any:

@@ -22,7 +22,7 @@ from lightgrasp.errors import InputError
 
 def register_realdata(sub: Any) -> None:
     """Add the three subcommands to ``lightgrasp dataset``."""
-    from lightgrasp.pipelines import PRECISIONS
+    from lightgrasp.pipelines import PRECISION_MODES
 
     p = sub.add_parser("prelabel", help="pre-label recorded frames with the shipped models",
                        description="Run the detector + crop segmenter (onnxruntime) on every "
@@ -30,7 +30,7 @@ def register_realdata(sub: Any) -> None:
                        "masks, scores) for a person to correct.")  # fmt: skip
     p.add_argument("rd_dir", metavar="DIR", type=Path, help="recording folder (hw record)")
     p.add_argument("--models", dest="rd_models", type=Path, default=None, help="model folder")
-    p.add_argument("--precision", dest="rd_precision", choices=PRECISIONS, default=None)
+    p.add_argument("--precision", dest="rd_precision", choices=PRECISION_MODES, default=None)
     p.add_argument("--confidence", dest="rd_conf", type=float, default=0.5,
                    help="keep detections at or above this score (0.5)")  # fmt: skip
     p.add_argument("--threads", dest="rd_threads", type=int, default=2)

@@ -13,9 +13,9 @@ from lightgrasp.config.types import Int, Num, Str, config_model
 from lightgrasp.pipelines import (
     DEFAULT_PIPELINE,
     PIPELINES,
-    PRECISIONS,
+    PRECISION_MODES,
     check_pipeline,
-    check_precision,
+    check_precision_mode,
 )
 
 _DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "task.yaml"
@@ -33,8 +33,8 @@ Pipeline = typing.Annotated[
 Confidence = typing.Annotated[Num, Field(ge=0.0, le=1.0)]
 Precision = typing.Annotated[
     Str,
-    AfterValidator(check_precision),
-    WithJsonSchema({"type": "string", "enum": list(PRECISIONS)}),
+    AfterValidator(check_precision_mode),
+    WithJsonSchema({"type": "string", "enum": list(PRECISION_MODES)}),
 ]
 
 
@@ -54,7 +54,9 @@ class TaskPerceptionConfig:
     min_mask_pixels: Int = Field(150, ge=1, description="smaller masks count as not detected")
     pipeline: Pipeline = Field(DEFAULT_PIPELINE, description="perception pipeline")
     precision: Precision = Field(
-        "fp32", description="model files: fp32, or int8 (`lightgrasp quantize`)"
+        "fp32",
+        description="model files: fp32, int8 (`lightgrasp quantize`) or auto (each "
+        "model's faster file on this machine, measured once and cached)",
     )
     far_detector_confidence: Confidence = Field(
         0.7, description="threshold of the coarse far view (before the alignment)"

@@ -49,7 +49,7 @@ from lightgrasp.pipelines import (
     PIPELINES,
     PipelineSpec,
     check_pipeline,
-    check_precision,
+    check_precision_mode,
 )
 
 __all__ = [
@@ -69,7 +69,7 @@ ZOOM_MODES = ("on-miss", "always")
 class PipelineConfig:
     pipeline: str = DEFAULT_PIPELINE
     models_dir: Path | None = None
-    precision: str = "fp32"  # one of lightgrasp.pipelines.PRECISIONS (the model files)
+    precision: str = "fp32"  # lightgrasp.pipelines.PRECISION_MODES: fp32, int8 or auto
     detector_confidence: float = 0.7
     # the detectors decode down to this (<= detector_confidence) so that a caller can ask
     # run(..., confidence=c) for a lower threshold, e.g. the task's coarse far view
@@ -97,7 +97,7 @@ class PipelineConfig:
 
     def __post_init__(self) -> None:
         check_pipeline(self.pipeline)
-        check_precision(self.precision)
+        check_precision_mode(self.precision)
         if self.zoom_mode not in ZOOM_MODES:
             raise InputError(f"zoom_mode must be one of {ZOOM_MODES}, got {self.zoom_mode!r}")
         if self.fallback not in FALLBACKS:
@@ -223,7 +223,7 @@ class PerceptionPipeline:
         ``cfg.threads`` threads); :class:`ModelNotInstalledError` for a missing file."""
         c = cfg or PipelineConfig()
         spec = check_pipeline(c.pipeline)
-        paths = require_models(c.pipeline, c.models_dir, precision=c.precision)
+        paths = require_models(c.pipeline, c.models_dir, precision=c.precision, threads=c.threads)
         pipe = load_builder(spec)(paths, c)
         if not isinstance(pipe, cls):
             raise InputError(

@@ -20,6 +20,7 @@ from pathlib import Path
 from lightgrasp.errors import ModelNotInstalledError
 from lightgrasp.perception.models.session import require_file
 from lightgrasp.pipelines import (
+    AUTO_PRECISION,
     DEFAULT_PIPELINE,
     MODEL_FILES,
     PIPELINES,
@@ -58,9 +59,18 @@ def model_paths(
 
 
 def require_models(
-    pipeline: str, models_dir: str | Path | None = None, *, precision: str = "fp32"
+    pipeline: str,
+    models_dir: str | Path | None = None,
+    *,
+    precision: str = "fp32",
+    threads: int = 2,
 ) -> dict[str, Path]:
-    """:func:`model_paths`, raising :class:`ModelNotInstalledError` for a missing one."""
+    """:func:`model_paths`, raising :class:`ModelNotInstalledError` for a missing one.
+    ``precision="auto"``: per role, the FP32 file or, where one exists beside it, its
+    INT8 file when that runs faster here with ``threads`` threads (measured once:
+    :mod:`~lightgrasp.perception.models.autoprecision`)."""
+    if precision == AUTO_PRECISION:
+        return _faster_models(pipeline, models_dir, threads)
     paths = model_paths(pipeline, models_dir, precision=precision)
     for role, p in paths.items():
         if precision != "fp32" and not p.is_file():
@@ -71,6 +81,16 @@ def require_models(
             )
         require_file(p, f"{role} ({pipeline} pipeline)")
     return paths
+
+
+def _faster_models(pipeline: str, models_dir: str | Path | None, threads: int) -> dict[str, Path]:
+    from lightgrasp.perception.models.autoprecision import faster_file
+
+    out = {}
+    for role, p in require_models(pipeline, models_dir, precision="fp32").items():
+        q = p.with_name(model_file_name(p.name, "int8"))
+        out[role] = faster_file(p, q, threads=threads) if q.is_file() else p
+    return out
 
 
 def _quantize_key(name: str, precision: str) -> str:

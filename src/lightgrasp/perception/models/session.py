@@ -27,6 +27,9 @@ from lightgrasp.errors import InputError, ModelNotInstalledError
 
 log = logging.getLogger(__name__)
 
+#: onnxruntime's session option: pool threads stop spinning when a run returns.
+SPIN_STOP = "session.force_spinning_stop"
+
 #: Where the shipped models live and how to get them (for error messages).
 HOW_TO_GET = (
     "train and export them with `lightgrasp train` (see models/README.md), or point "
@@ -191,6 +194,16 @@ def _load(p: Path, role: str, threads: int, providers: Sequence[str] | None) -> 
     from lightgrasp.perception.models.providers import choose_providers, session_providers
 
     names = choose_providers(providers)
+    opts = session_options(ort, threads)
+    try:
+        return ort.InferenceSession(str(p), sess_options=opts, providers=session_providers(names))
+    except Exception as exc:  # onnxruntime raises its own Fail / InvalidGraph types
+        raise ModelFormatError(f"{role} model {p} cannot be loaded by onnxruntime: {exc}") from exc
+
+
+def session_options(ort: Any, threads: int) -> Any:
+    """``threads`` intra-op threads, one inter-op, sequential; the pool threads spin
+    between the operators of a run (low latency) but stop when the run returns."""
     if int(threads) < 1:
         raise InputError(f"threads must be >= 1, got {threads}")
     opts = ort.SessionOptions()
@@ -198,10 +211,11 @@ def _load(p: Path, role: str, threads: int, providers: Sequence[str] | None) -> 
     opts.inter_op_num_threads = 1
     opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
     opts.log_severity_level = 3
-    try:
-        return ort.InferenceSession(str(p), sess_options=opts, providers=session_providers(names))
-    except Exception as exc:  # onnxruntime raises its own Fail / InvalidGraph types
-        raise ModelFormatError(f"{role} model {p} cannot be loaded by onnxruntime: {exc}") from exc
+    # A pipeline alternates two sessions and Python work: a pool still spinning after
+    # its run takes one of two cores from the next (docs/perception.md "Thread
+    # spinning": the two networks alternated 2.1x faster, p90 / median 1.1x).
+    opts.add_session_config_entry(SPIN_STOP, "1")
+    return opts
 
 
 def _image_input_shape(inputs: Sequence[Any], role: str, p: Path) -> tuple[int | None, ...]:
