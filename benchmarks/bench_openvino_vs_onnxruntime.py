@@ -5,7 +5,11 @@ Run: ``python benchmarks/bench_openvino_vs_onnxruntime.py [ROUNDS] [MODEL:HxW ..
 (default 20 rounds over the default pipeline's FP32 and INT8 files at their run-time
 sizes). Needs ``pip install openvino``. Prints the medians and the largest output
 difference between the two runtimes relative to the output's range (a sanity check that
-both run the same graph). Figures: docs/perception.md, INT8.
+both run the same graph). With the default models it then times the dynamic-shape
+detector as the pipeline feeds it, its input size changing from call to call (board,
+near crops: 192x320, 160x224, 224x288, 128x192 in turn): OpenVINO FP32 with one dynamic
+compiled model against onnxruntime's FP32 and INT8 sessions. Figures: docs/perception.md,
+INT8.
 """
 
 from __future__ import annotations
@@ -34,9 +38,9 @@ DEFAULT = [
 def _ort(path: str) -> tuple[object, str]:
     import onnxruntime as ort
 
-    o = ort.SessionOptions()
-    o.intra_op_num_threads, o.inter_op_num_threads = 2, 1
-    o.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    from lightgrasp.perception.models.session import session_options
+
+    o = session_options(ort, 2)  # as the pipelines open theirs (the pools stop spinning)
     s = ort.InferenceSession(path, o, providers=["CPUExecutionProvider"])
     return s, s.get_inputs()[0].name
 
@@ -82,7 +86,34 @@ def main(rounds: int, specs: list[str]) -> None:
             f"openvino {1e3 * np.median(t_ov):.1f} ms, max rel. output diff {err:.2e}",
             flush=True,
         )
+    if specs == DEFAULT:
+        _alternating_shapes(core, rounds)
     print("onnxruntime", ort.__version__, "openvino", ov.__version__)
+
+
+SHAPES = ((192, 320), (160, 224), (224, 288), (128, 192))
+
+
+def _alternating_shapes(core: object, rounds: int) -> None:
+    cfg = {"INFERENCE_NUM_THREADS": 2, "PERFORMANCE_HINT": "LATENCY", "NUM_STREAMS": 1}
+    fp32, int8 = (str(MODELS / f"yolo11n_grocery_det{s}.onnx") for s in ("", "_int8"))
+    ov_model = core.compile_model(core.read_model(fp32), "CPU", cfg)  # type: ignore[attr-defined]
+    req = ov_model.create_infer_request()
+    runs = {"openvino fp32": lambda x: req.infer({0: x})}
+    for label, path in (("onnxruntime fp32", fp32), ("onnxruntime int8", int8)):
+        sess, name = _ort(path)
+        runs[label] = partial(lambda x, s, n: s.run(None, {n: x}), s=sess, n=name)  # type: ignore[attr-defined]
+    rng = np.random.default_rng(0)
+    xs = [rng.random((1, 3, h, w), dtype=np.float32) for h, w in SHAPES]
+    times: dict[str, list[float]] = {k: [] for k in runs}
+    for n in range(rounds + 1):  # the first round warms every shape up, untimed
+        for x in xs:
+            for k, fn in runs.items():
+                t = _time(partial(fn, x))
+                if n:
+                    times[k].append(t)
+    cells = ", ".join(f"{k} {1e3 * np.median(v):.1f} ms" for k, v in times.items())
+    print(f"detector, input size changing every call ({len(SHAPES)} sizes): {cells}")
 
 
 if __name__ == "__main__":
