@@ -55,6 +55,8 @@ def test_hardware_report_keys():
     report = hardware_report()
     for key in (
         "cpu_model",
+        "cpu_id",
+        "cpu_isa",
         "cpu_physical_cores",
         "cpu_logical_cores",
         "cpu_affinity",
@@ -74,9 +76,12 @@ def test_hardware_report_keys():
 
 
 def test_parsers():
-    assert parse_cpuinfo(X86_CPUINFO) == {"model": "AMD EPYC 7B13", "logical": 3, "physical": 2}
+    x86 = parse_cpuinfo(X86_CPUINFO)
+    assert (x86["model"], x86["logical"], x86["physical"]) == ("AMD EPYC 7B13", 3, 2)
     arm = parse_cpuinfo(ARM_CPUINFO)
-    assert arm == {"model": "NVIDIA Jetson Orin Nano Developer Kit", "logical": 2, "physical": None}
+    assert (arm["model"], arm["logical"], arm["physical"]) == (
+        "NVIDIA Jetson Orin Nano Developer Kit", 2, None
+    )  # fmt: skip
     assert parse_meminfo_total_gb("MemTotal:       8388608 kB\nMemFree: 1 kB\n") == 8.0
     assert parse_cgroup_cpu_max("200000 100000\n") == 2.0
     assert parse_cgroup_cpu_max("max 100000\n") is None

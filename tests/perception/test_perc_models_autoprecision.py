@@ -77,7 +77,7 @@ def test_real_timing_of_two_files(pair, tmp_path) -> None:
     fp32_ms, int8_ms = ap.time_pair(*pair, threads=1)
     assert fp32_ms > 0 and int8_ms > 0
     c = ap.choose(*pair, threads=1, cache=tmp_path / "c.json")
-    assert c.precision in ("fp32", "int8") and c.cpu == ap.cpu_name()
+    assert c.precision in ("fp32", "int8") and c.cpu == ap.cpu_name() != ""
 
 
 def test_cache_file_follows_the_environment(tmp_path, monkeypatch) -> None:

@@ -30,6 +30,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+from lightgrasp.cpuinfo import parse_cpuinfo
 from lightgrasp.errors import InputError
 
 POWERCAP_ROOT = Path("/sys/class/powercap")
@@ -43,8 +44,6 @@ _PACKAGES = (
     "ultralytics",
     "torch",
 )
-# /proc/cpuinfo keys naming the CPU, best first (x86 "model" is a number: skipped).
-_MODEL_KEYS = ("model name", "cpu model", "hardware", "model")
 _RAPL_ZONE = re.compile(r"intel-rapl:\d+$")
 
 
@@ -56,36 +55,6 @@ def _read(path: str | Path) -> str | None:
 
 
 # ----------------------------------------------------------------------------- parsers
-
-
-def parse_cpuinfo(text: str) -> dict[str, Any]:
-    """CPU model, logical count and physical core count from /proc/cpuinfo text.
-
-    x86 gives "model name" and (physical id, core id) pairs; ARM boards often give only
-    "processor" lines plus "Hardware"/"Model", so the physical count may be None.
-    """
-    names: dict[str, str] = {}
-    logical = 0
-    cores: set[tuple[str, str]] = set()
-    physical_id = core_id = None
-    for line in text.splitlines() + [""]:
-        if not line.strip():
-            if core_id is not None:
-                cores.add((physical_id or "0", core_id))
-            physical_id = core_id = None
-            continue
-        key, _, value = (part.strip() for part in line.partition(":"))
-        key = key.lower()
-        if key == "processor":
-            logical += 1
-        elif key == "physical id":
-            physical_id = value
-        elif key == "core id":
-            core_id = value
-        elif key in _MODEL_KEYS and value and not value.isdigit():
-            names.setdefault(key, value)
-    model = next((names[key] for key in _MODEL_KEYS if key in names), None)
-    return {"model": model, "logical": logical or None, "physical": len(cores) or None}
 
 
 def parse_meminfo_total_gb(text: str) -> float | None:
@@ -153,6 +122,9 @@ def hardware_report() -> dict[str, Any]:
     gpus = _gpus()
     return {
         "cpu_model": model or platform.processor() or platform.machine(),
+        # "AMD EPYC" names several generations: the numbers and instruction sets tell them
+        "cpu_id": cpu["id"],
+        "cpu_isa": list(cpu["isa"]),
         "cpu_physical_cores": cpu["physical"],
         "cpu_logical_cores": os.cpu_count(),
         "cpu_affinity": affinity,

@@ -454,8 +454,9 @@ def _print_table(r: dict[str, Any]) -> None:
     c = r["counts"]
     con.print(
         f"peak RSS {r['peak_rss_mb']:.0f} MB; onnxruntime {r['onnxruntime']}, "
-        f"{r['threads']} threads; CPU {m['cpu_model']} ({m['cpu_logical_cores']} logical "
-        f"cores, affinity {m['cpu_affinity']})"
+        f"{r['threads']} threads; CPU {m['cpu_model']} ({m['cpu_id'] or 'id unknown'}; "
+        f"{', '.join(m['cpu_isa']) or 'no AVX2'}; {m['cpu_logical_cores']} logical cores, "
+        f"affinity {m['cpu_affinity']})"
     )
     con.print(
         f"item detected in {c['detected']}/{r['frames']} runs, model mask in "

@@ -13,9 +13,10 @@ untimed forward passes each, then ``REPS`` timed passes alternating between the 
 one fixed input at each model's own input size; the lower median wins. INT8 is kept
 only when it is at least ``MIN_GAIN`` faster (a near tie keeps the unquantized file).
 The choice is stored in ``~/.cache/lightgrasp/precision.json`` (``$XDG_CACHE_HOME``;
-``$LIGHTGRASP_PRECISION_CACHE`` names another file) under a key of the CPU (model name
-and the instruction sets that matter), onnxruntime's version, the threads, the
-providers and both files' contents, so a new machine, runtime or model measures again.
+``$LIGHTGRASP_PRECISION_CACHE`` names another file) under a key of the CPU (model name,
+family and model numbers, the instruction sets that matter: :mod:`lightgrasp.cpuinfo`),
+onnxruntime's version, the threads, the providers and both files' contents, so a new
+machine, runtime or model measures again.
 A lock file makes concurrent processes (``bench --workers``) measure one at a time:
 the second reads the first one's answer.
 """
@@ -36,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from lightgrasp.cpuinfo import this_cpu
 from lightgrasp.io import atomic_write_text
 
 log = logging.getLogger(__name__)
@@ -46,8 +48,6 @@ REPS = 15
 MIN_GAIN = 0.03
 #: Bumped when the way of measuring changes (session options, input): old entries lapse.
 METHOD = "1"
-#: The CPU flags that decide how fast 8-bit and 32-bit convolutions run.
-ISA_FLAGS = ("avx2", "fma", "avx512f", "avx512_vnni", "avx_vnni", "avx512_bf16", "amx_int8")
 
 
 @dataclass(frozen=True)
@@ -129,32 +129,16 @@ def cache_key(fp32: Path, int8: Path, threads: int) -> str:
 
     from lightgrasp.perception.models.providers import choose_providers
 
-    parts = [METHOD, cpu_name(), ",".join(cpu_isa()), ort.__version__, str(int(threads)),
+    parts = [METHOD, cpu_name(), ",".join(this_cpu()["isa"]), ort.__version__, str(int(threads)),
              ",".join(choose_providers(None)), _digest(fp32), _digest(int8)]  # fmt: skip
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:24]
 
 
 def cpu_name() -> str:
-    for line in _cpuinfo():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor() or platform.machine()
-
-
-def cpu_isa() -> tuple[str, ...]:
-    """The :data:`ISA_FLAGS` this CPU has (empty where ``/proc/cpuinfo`` is absent)."""
-    for line in _cpuinfo():
-        if line.startswith("flags"):
-            have = set(line.split(":", 1)[1].split())
-            return tuple(f for f in ISA_FLAGS if f in have)
-    return ()
-
-
-def _cpuinfo() -> list[str]:
-    try:
-        return Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace").splitlines()
-    except OSError:
-        return []
+    """The CPU's model name and, on x86, its vendor, family, model and stepping."""
+    cpu = this_cpu()
+    name = cpu["model"] or platform.processor() or platform.machine()
+    return f"{name} ({cpu['id']})" if cpu["id"] else name
 
 
 def _digest(p: Path) -> str:
