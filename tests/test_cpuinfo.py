@@ -6,24 +6,16 @@ from pathlib import Path
 
 from lightgrasp.cpuinfo import parse_cpuinfo, this_cpu
 
-ZEN5 = """processor\t: 0
+ZEN5_CPU = """processor\t: {n}
 vendor_id\t: AuthenticAMD
 cpu family\t: 26
 model\t\t: 2
 model name\t: AMD EPYC
 stepping\t: 1
 flags\t\t: fpu sse4_2 avx fma avx2 avx512f avx512_vnni avx_vnni avx512_bf16
-core id\t\t: 0
-
-processor\t: 1
-vendor_id\t: AuthenticAMD
-cpu family\t: 26
-model\t\t: 2
-model name\t: AMD EPYC
-stepping\t: 1
-flags\t\t: fpu sse4_2 avx fma avx2 avx512f avx512_vnni avx_vnni avx512_bf16
-core id\t\t: 1
+core id\t\t: {n}
 """
+ZEN5 = "\n".join(ZEN5_CPU.format(n=n) for n in range(2))
 
 ZEN1 = (
     ZEN5.replace("26", "23")
