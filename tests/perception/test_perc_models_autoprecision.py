@@ -113,3 +113,12 @@ def test_auto_models_take_int8_where_faster_and_fp32_where_it_is_missing(
 def test_unknown_precision_is_an_input_error() -> None:
     with pytest.raises(InputError, match="fp32, int8, auto"):
         PipelineConfig(precision="fp16")
+
+
+def test_an_unwritable_cache_still_chooses(pair, tmp_path, monkeypatch) -> None:
+    calls = _timed(monkeypatch, 10.0, 5.0)
+    blocker = tmp_path / "not-a-dir"
+    blocker.write_text("a file where the cache's folder should be")
+    cache = blocker / "precision.json"
+    assert ap.choose(*pair, cache=cache).precision == "int8"
+    assert ap.choose(*pair, cache=cache).precision == "int8" and len(calls) == 2

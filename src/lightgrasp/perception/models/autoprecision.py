@@ -68,29 +68,39 @@ def faster_file(fp32: Path, int8: Path, *, threads: int = 2, cache: Path | None 
 
 
 def choose(fp32: Path, int8: Path, *, threads: int = 2, cache: Path | None = None) -> Choice:
-    """The cached :class:`Choice` for this machine and files, measuring it when absent."""
+    """The cached :class:`Choice` for this machine and files, measuring it when absent.
+    A cache that cannot be written (a read-only home on a robot's service account) only
+    costs the measurement again next time: the choice is made all the same."""
     path = cache or cache_file()
     key = cache_key(fp32, int8, threads)
-    with _locked(path):
-        known = _read(path)
-        if key in known:
-            return Choice(**known[key])
-        fp32_ms, int8_ms = time_pair(fp32, int8, threads=threads)
-        gain = 1.0 - int8_ms / fp32_ms if fp32_ms > 0 else 0.0
-        choice = Choice(
-            "int8" if gain >= MIN_GAIN else "fp32",
-            round(fp32_ms, 3),
-            round(int8_ms, 3),
-            cpu_name(),
-            time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-        )
-        known[key] = asdict(choice)
-        atomic_write_text(path, json.dumps(known, indent=1, sort_keys=True) + "\n")
+    try:
+        with _locked(path):
+            known = _read(path)
+            if key in known:
+                return Choice(**known[key])
+            choice = _measure(fp32, int8, threads)
+            known[key] = asdict(choice)
+            atomic_write_text(path, json.dumps(known, indent=1, sort_keys=True) + "\n")
+    except OSError as exc:
+        log.warning("precision auto: cache %s not usable (%s); measuring without it", path, exc)
+        choice = _measure(fp32, int8, threads)
     log.info(
         "precision auto for %s: %s (FP32 %.2f ms, INT8 %.2f ms on %s)",
         fp32.name, choice.precision, choice.fp32_ms, choice.int8_ms, choice.cpu,
     )  # fmt: skip
     return choice
+
+
+def _measure(fp32: Path, int8: Path, threads: int) -> Choice:
+    fp32_ms, int8_ms = time_pair(fp32, int8, threads=threads)
+    gain = 1.0 - int8_ms / fp32_ms if fp32_ms > 0 else 0.0
+    return Choice(
+        "int8" if gain >= MIN_GAIN else "fp32",
+        round(fp32_ms, 3),
+        round(int8_ms, 3),
+        cpu_name(),
+        time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    )
 
 
 def time_pair(fp32: Path, int8: Path, *, threads: int = 2) -> tuple[float, float]:
