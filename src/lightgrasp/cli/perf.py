@@ -22,6 +22,12 @@ base frame, as the task's detection does), grasp planning (``plan_grasp``). When
 models find nothing (untrained or random weights) the segmenter is prompted with the
 ground-truth box and the pose stages use the ground-truth mask, so every stage is timed;
 the JSON says how often that happened.
+
+Printed beside the figures: each model's file and precision (``--precision auto``: the
+one this machine runs faster), the CPU's family / model and instruction sets, how much
+of the spread the machine made (the CPU time stolen by the hypervisor during the runs,
+the load average, the same frame's p90 / median) and the targets (median <= 60
+ms, p90 <= 1.3x the median, <= 10 ms outside the networks, RSS <= 400 MB; docs/perception.md).
 """
 
 from __future__ import annotations
@@ -53,7 +59,7 @@ STAGES = (
     "grasp planning",
 )
 NETWORK = ("detector", "segmenter")
-#: Issue 17's targets for the default pipeline on a 2-core x86 (docs/perception.md).
+#: The targets for the default pipeline on a 2-core x86 (docs/perception.md, Speed).
 TARGETS_MS = {"total": 60.0, "non_network": 10.0}
 TARGET_TAIL = 1.3  # total p90 / total median
 TARGET_RSS_MB = 400.0
@@ -426,7 +432,7 @@ def _targets(total: dict[str, Any], rest: dict[str, Any], rss_mb: float) -> dict
             TARGETS_MS["non_network"],
             rest["median_ms"] <= TARGETS_MS["non_network"],
         ],
-        "peak_rss_mb": [TARGET_RSS_MB, rss_mb < TARGET_RSS_MB],
+        "peak_rss_mb": [TARGET_RSS_MB, rss_mb <= TARGET_RSS_MB],
     }
 
 
