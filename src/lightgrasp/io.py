@@ -78,6 +78,14 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     return Path(path)
 
 
+def user_cache_dir(name: str) -> Path:
+    """``~/.cache/lightgrasp/NAME`` (``$XDG_CACHE_HOME`` instead of ``~/.cache``): where
+    the project keeps what it can rebuild (rendered perf frames, TensorRT engines, the
+    precision timings). Not created here."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "lightgrasp" / name
+
+
 def sha256_file(path: str | os.PathLike[str]) -> str:
     """Hex SHA-256 of a file's bytes (config hashes in benchmark metadata)."""
     digest = hashlib.sha256()

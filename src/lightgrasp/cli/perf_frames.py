@@ -11,13 +11,13 @@ view), so that :func:`near_hints` can carry the far estimate into it as the task
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from lightgrasp.errors import InputError
+from lightgrasp.io import user_cache_dir
 
 CACHE_VERSION = 2
 
@@ -25,8 +25,7 @@ CACHE_VERSION = 2
 def cache_dir(override: Path | None = None) -> Path:
     if override is not None:
         return override
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "lightgrasp" / "perf"
+    return user_cache_dir("perf")
 
 
 def render_frames(path: Path, seed: int) -> None:

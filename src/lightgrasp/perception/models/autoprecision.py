@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from lightgrasp.cpuinfo import this_cpu
-from lightgrasp.io import atomic_write_text
+from lightgrasp.io import atomic_write_text, sha256_file, user_cache_dir
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +47,7 @@ REPS = 15
 #: INT8 must be at least this much faster (median over median) to be chosen.
 MIN_GAIN = 0.03
 #: Bumped when the way of measuring changes (session options, input): old entries lapse.
-METHOD = "1"
+METHOD = "2"
 
 
 @dataclass(frozen=True)
@@ -129,8 +129,7 @@ def cache_file() -> Path:
     env = os.environ.get("LIGHTGRASP_PRECISION_CACHE")
     if env:
         return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "lightgrasp" / "precision.json"
+    return user_cache_dir("precision.json")
 
 
 def cache_key(fp32: Path, int8: Path, threads: int) -> str:
@@ -139,24 +138,18 @@ def cache_key(fp32: Path, int8: Path, threads: int) -> str:
 
     from lightgrasp.perception.models.providers import choose_providers
 
-    parts = [METHOD, cpu_name(), ",".join(this_cpu()["isa"]), ort.__version__, str(int(threads)),
-             ",".join(choose_providers(None)), _digest(fp32), _digest(int8)]  # fmt: skip
+    cpu = this_cpu()
+    parts = [METHOD, cpu_name(cpu), ",".join(cpu["isa"]), ort.__version__, str(int(threads)),
+             ",".join(choose_providers(None)), sha256_file(fp32), sha256_file(int8)]  # fmt: skip
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:24]
 
 
-def cpu_name() -> str:
-    """The CPU's model name and, on x86, its vendor, family, model and stepping."""
-    cpu = this_cpu()
+def cpu_name(cpu: dict[str, Any] | None = None) -> str:
+    """The CPU's model name and, on x86, its vendor, family, model and stepping
+    (``cpu``: :func:`lightgrasp.cpuinfo.this_cpu`, read when not given)."""
+    cpu = cpu or this_cpu()
     name = cpu["model"] or platform.processor() or platform.machine()
     return f"{name} ({cpu['id']})" if cpu["id"] else name
-
-
-def _digest(p: Path) -> str:
-    h = hashlib.sha256()
-    with open(p, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()[:16]
 
 
 def _read(path: Path) -> dict[str, Any]:

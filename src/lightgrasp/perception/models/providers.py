@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from lightgrasp.errors import InputError
+from lightgrasp.io import user_cache_dir
 
 __all__ = [
     "CPU",
@@ -93,8 +94,7 @@ def choose_providers(
 
 
 def tensorrt_cache_dir() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "lightgrasp" / "tensorrt"
+    return user_cache_dir("tensorrt")
 
 
 def session_providers(names: Sequence[str]) -> list[Any]:

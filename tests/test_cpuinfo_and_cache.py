@@ -1,4 +1,5 @@
-"""Which CPU this is: model name, vendor / family / model / stepping, instruction sets."""
+"""Which CPU this is (model name, vendor / family / model / stepping, instruction sets),
+and where the user cache lies."""
 
 from __future__ import annotations
 
@@ -52,3 +53,16 @@ def test_empty_or_absent(tmp_path: Path) -> None:
     assert info == {"model": None, "logical": None, "physical": None, "id": None, "isa": ()}
     assert this_cpu(tmp_path / "absent") == info
     assert this_cpu()["logical"] is None or this_cpu()["logical"] >= 1
+
+
+def test_user_cache_dir_follows_xdg(tmp_path: Path, monkeypatch) -> None:
+    from lightgrasp.cli.perf_frames import cache_dir
+    from lightgrasp.io import user_cache_dir
+    from lightgrasp.perception.models.providers import tensorrt_cache_dir
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert user_cache_dir("x") == tmp_path / "lightgrasp" / "x"
+    assert cache_dir() == tmp_path / "lightgrasp" / "perf"
+    assert tensorrt_cache_dir() == tmp_path / "lightgrasp" / "tensorrt"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    assert user_cache_dir("x") == Path.home() / ".cache" / "lightgrasp" / "x"
