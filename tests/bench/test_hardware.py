@@ -161,3 +161,23 @@ def test_power_meter_reads_nvidia_smi(tmp_path: Path):
     with PowerMeter(powercap_root=tmp_path, nvidia_smi=str(fake)) as quick:
         pass
     assert quick.watts == pytest.approx(80.0)
+
+
+PARTIAL_NVIDIA_SMI = """#!/bin/sh
+# The stream reports GPU 0, then GPU 1 only a long while later (a span shorter than one
+# sampling round sees one GPU); the one-shot query reports both.
+case "$*" in
+  *-lms*) echo "0, 50.0"; sleep 1; echo "1, 30.0" ;;
+  *power.draw*) echo "0, 50.0"; echo "1, 30.0" ;;
+  *) echo "Fake GPU, 81559 MiB, 550.00" ;;
+esac
+"""
+
+
+def test_power_meter_fills_in_gpus_the_stream_missed(tmp_path: Path):
+    fake = tmp_path / "nvidia-smi"
+    fake.write_text(PARTIAL_NVIDIA_SMI)
+    fake.chmod(0o755)
+    with PowerMeter(powercap_root=tmp_path, nvidia_smi=str(fake), interval_s=0.1) as meter:
+        time.sleep(0.3)  # GPU 0's line has arrived, GPU 1's has not
+    assert meter.watts == pytest.approx(80.0)

@@ -291,9 +291,11 @@ class PowerMeter:
             if self.duration_s > 0:
                 self.breakdown["RAPL"] = self._energy_uj / 1e6 / self.duration_s
         if self._use_gpu and self._gpu_proc is not None:
-            samples = self._gpu_samples or {
-                k: [v] for k, v in _query_gpu_power(self._nvidia_smi).items()
-            }
+            # a span shorter than one sampling round may have streamed only some GPUs
+            # (or none): one query at the end fills in those the stream did not report
+            samples = {k: list(v) for k, v in self._gpu_samples.items()}
+            for k, v in _query_gpu_power(self._nvidia_smi).items():
+                samples.setdefault(k, [v])
             if samples:
                 self.breakdown["nvidia-smi"] = sum(sum(v) / len(v) for v in samples.values())
         if self.breakdown:
